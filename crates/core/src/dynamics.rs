@@ -59,10 +59,9 @@ impl Memories {
 /// Everything a force evaluation finds out about a state. Reused between calls.
 #[derive(Clone, Debug, Default)]
 pub struct Derived {
-    /// Per element: overlap area [m^2], its rate [m^2/s], normal force [N],
+    /// Per element: overlap area rate [m^2/s], normal force [N],
     /// spring force [N], the shares [m^2] of A's and B's spring, the share of
     /// B's spring in the area rate [-], whether the overlap reached A's / B's depth.
-    pub el_p: Vec<f64>,
     pub el_pdot: Vec<f64>,
     pub el_force: Vec<f64>,
     pub el_spring: Vec<f64>,
@@ -93,8 +92,9 @@ pub struct Derived {
     pub s_dot: f64,
     pub gap: f64,
     pub door_force: f64,
+    /// A's zones and the bounding boxes of both cars' zones, in B's frame
+    /// (B's are fixed there: set once by `new`).
     polys_a: Vec<[Vec2; 4]>,
-    polys_b: Vec<[Vec2; 4]>,
     boxes_a: Vec<(Vec2, Vec2)>,
     boxes_b: Vec<(Vec2, Vec2)>,
 }
@@ -104,7 +104,6 @@ impl Derived {
         let ne = m.elements.len();
         let (na, nb) = (m.a.zones.len(), m.b.zones.len());
         Derived {
-            el_p: vec![0.0; ne],
             el_pdot: vec![0.0; ne],
             el_force: vec![0.0; ne],
             el_spring: vec![0.0; ne],
@@ -117,9 +116,8 @@ impl Derived {
             zone_rate_b: vec![0.0; nb],
             zone_force_b: vec![0.0; nb],
             polys_a: vec![[Vec2::ZERO; 4]; na],
-            polys_b: vec![[Vec2::ZERO; 4]; nb],
             boxes_a: vec![(Vec2::ZERO, Vec2::ZERO); na],
-            boxes_b: vec![(Vec2::ZERO, Vec2::ZERO); nb],
+            boxes_b: m.b.zones.iter().map(|z| bbox(&z.corners)).collect(),
             ..Default::default()
         }
     }
@@ -283,16 +281,25 @@ pub fn eval(
 ) {
     let sa = BodyState::read(y, 0);
     let sb = BodyState::read(y, 1);
+    // The contact geometry is worked in B's body frame (origin at B's COG):
+    // B's zones are fixed, axis-aligned rectangles there, so only A's five
+    // move, B's bounding boxes are exact, and one rotation takes the few
+    // results of a touching pair back to the global frame.
+    let (ca, sa_) = sa.cs;
+    let (cb, sb_) = sb.cs;
+    let (rc, rs) = (ca * cb + sa_ * sb_, sa_ * cb - ca * sb_);
+    let off = sb.l(sa.pos - sb.pos);
     for (k, z) in m.a.zones.iter().enumerate() {
-        let p = z.corners.map(|c| sa.pos + sa.g(c));
+        let p = z.corners.map(|c| off + c.rotate(rc, rs));
         d.boxes_a[k] = bbox(&p);
         d.polys_a[k] = p;
     }
-    for (k, z) in m.b.zones.iter().enumerate() {
-        let p = z.corners.map(|c| sb.pos + sb.g(c));
-        d.boxes_b[k] = bbox(&p);
-        d.polys_b[k] = p;
-    }
+    // Velocities of the two bodies' material points at a point q of B's frame,
+    // in B's frame components.
+    let (va0, wa) = (sb.l(sa.vel), sa.w);
+    let (vb0, wb) = (sb.l(sb.vel), sb.w);
+    let va_b = |q: Vec2| va0 + (q - off).perp().scale(wa);
+    let vb_b = |q: Vec2| vb0 + q.perp().scale(wb);
     let n_b_out = sb.g(m.b.face_normal);
     let na = m.a.zones.len();
     d.zone_p_a.iter_mut().for_each(|v| *v = 0.0);
@@ -312,32 +319,34 @@ pub fn eval(
         let [ma, mb] = &mem.springs[e];
         let (la, ha) = d.boxes_a[el.a];
         let (lb, hb) = d.boxes_b[el.b];
+        // The boxes' overlap bounds the zones' overlap area.
+        let bound = (ha.x.min(hb.x) - la.x.max(lb.x)) * (ha.y.min(hb.y) - la.y.max(lb.y));
         let apart = ha.x <= lb.x || hb.x <= la.x || ha.y <= lb.y || hb.y <= la.y;
         d.el_depth[e] = [false, false];
         d.el_pdot[e] = 0.0;
         d.el_force[e] = 0.0;
         d.el_spring[e] = 0.0;
         d.el_frac[e] = mem.hints[e];
-        let unloaded = |d: &mut Derived, p: f64| {
-            d.el_p[e] = p;
+        let unloaded = |d: &mut Derived| {
             d.el_share[e] = [ma.p_r, mb.p_r];
             d.el_share_rate[e] = [0.0, 0.0];
             d.zone_p_a[el.a] += ma.p_r;
             d.zone_p_b[el.b] += mb.p_r;
         };
-        if apart {
-            unloaded(d, 0.0);
+        // Apart, or too little overlap to leave both springs' permanent sets.
+        if apart || bound <= ma.p_r + mb.p_r {
+            unloaded(d);
             continue;
         }
-        let ov = clip(&d.polys_a[el.a], &d.polys_b[el.b]);
-        let (p, c) = ov.area_centroid();
+        let ov = clip(&d.polys_a[el.a], &zb.corners);
+        let (p, c_b) = ov.area_centroid();
         if p <= 0.0 || p <= ma.p_r + mb.p_r {
-            unloaded(d, p);
+            unloaded(d);
             continue;
         }
         let split = series_split(&za.model, ma, &zb.model, mb, p, mem.hints[e]);
         if split.force <= 0.0 {
-            unloaded(d, p);
+            unloaded(d);
             continue;
         }
         // The normal: the direction in which moving A out of B shrinks the
@@ -350,14 +359,15 @@ pub fn eval(
         let g = ov.edge_normal_sum(true);
         let gl = g.norm();
         let n = if gl > 1e-9 * ov_scale(&ov) {
-            g.scale(-1.0 / gl)
+            sb.g(g.scale(-1.0 / gl))
         } else {
             n_b_out
         };
+        let c = sb.pos + sb.g(c_b);
         let v_rel = sa.point_vel(c) - sb.point_vel(c);
         let v_n = v_rel.dot(n);
         let v_t = v_rel - n.scale(v_n);
-        let pdot = ov.area_rate(|q| sa.point_vel(q), |q| sb.point_vel(q));
+        let pdot = ov.area_rate(va_b, vb_b);
         let f_s = split.force;
         let f_n = Zone::normal_force(f_s, el.damping_nspm, -v_n);
         let fric = v_t.scale(-m.mu_contact * f_n * tanh_ratio(v_t.norm(), m.v_eps_contact));
@@ -373,7 +383,6 @@ pub fn eval(
         dy[idx::Q_ZONES + na + el.b] += spring_power * (1.0 - share_a);
         dy[idx::Q_VISC] += -(f_n - f_s) * v_n;
         dy[idx::Q_FRICTION] += -fric.dot(v_t);
-        d.el_p[e] = p;
         d.el_pdot[e] = pdot;
         d.el_force[e] = f_n;
         d.el_spring[e] = f_s;
@@ -470,14 +479,37 @@ pub fn initial_state(m: &Model) -> Vec<f64> {
     y
 }
 
-/// Commit the hysteresis memory after an accepted step: each spring's largest
-/// deformation grows to its current share.
+/// Record every loaded spring's current share as its largest deformation
+/// (the memory grows, never shrinks); used to keep the real peaks while the
+/// paper's global rule holds the springs on their loading curves.
 pub fn commit(m: &Model, d: &Derived, mem: &mut Memories) {
     for (e, el) in m.elements.iter().enumerate() {
         if d.el_spring[e] > 0.0 {
             let [sa, sb] = d.el_share[e];
             m.a.zones[el.a].model.commit(sa, &mut mem.springs[e][0]);
             m.b.zones[el.b].model.commit(sb, &mut mem.springs[e][1]);
+            mem.hints[e] = d.el_frac[e];
+        }
+    }
+}
+
+/// Commit the hysteresis memory after an accepted step: a spring whose share
+/// has stopped growing (it is at or past its peak, where the step was cut)
+/// records that share as its largest deformation. A spring still loading is
+/// left alone: on the envelope the memory does not matter, and committing it
+/// would put the state exactly on the memory's knee, where the slope (and so
+/// the split of the area rate between the springs) is ambiguous.
+pub fn commit_peaks(m: &Model, d: &Derived, mem: &mut Memories) {
+    for (e, el) in m.elements.iter().enumerate() {
+        if d.el_spring[e] > 0.0 {
+            let [sa, sb] = d.el_share[e];
+            let [ra, rb] = d.el_share_rate[e];
+            if ra <= 0.0 {
+                m.a.zones[el.a].model.commit(sa, &mut mem.springs[e][0]);
+            }
+            if rb <= 0.0 {
+                m.b.zones[el.b].model.commit(sb, &mut mem.springs[e][1]);
+            }
             mem.hints[e] = d.el_frac[e];
         }
     }

@@ -116,63 +116,63 @@ impl Default for Clipped {
 /// Intersection of two convex counter-clockwise quadrilaterals (Sutherland-Hodgman),
 /// every edge tagged with the polygon it lies on.
 pub fn clip(a: &[Vec2; 4], b: &[Vec2; 4]) -> Clipped {
-    let mut cur = Clipped {
-        n: 4,
-        ..Default::default()
-    };
+    // Two buffers used in turn (indexing, not swapping: a swap copies both).
+    let mut buf = [Clipped::default(); 2];
+    let mut cur = 0;
+    buf[0].n = 4;
     for k in 0..4 {
-        cur.v[k] = a[k];
-        cur.owner[k] = Owner::A(k as u8);
+        buf[0].v[k] = a[k];
+        buf[0].owner[k] = Owner::A(k as u8);
     }
-    let mut next = Clipped::default();
     for m in 0..4 {
         let p0 = b[m];
         let dir = b[(m + 1) & 3] - p0;
         // Signed distance (times |dir|) of a point to the left of the clip line: inside >= 0.
         let side = |q: Vec2| dir.cross(q - p0);
-        next.n = 0;
-        let n = cur.n;
-        if n == 0 {
-            return cur;
-        }
+        let [b0, b1] = &mut buf;
+        let (src, dst) = if cur == 0 { (&*b0, b1) } else { (&*b1, b0) };
+        let n = src.n;
         let mut sides = [0.0; MAX_VERTS];
         let mut all_in = true;
         let mut all_out = true;
         for k in 0..n {
-            sides[k] = side(cur.v[k]);
+            sides[k] = side(src.v[k]);
             all_in &= sides[k] >= 0.0;
             all_out &= sides[k] < 0.0;
         }
         if all_out {
-            cur.n = 0;
-            return cur;
+            return Clipped::default();
         }
         if all_in {
             continue;
         }
+        dst.n = 0;
         for k in 0..n {
-            let p = cur.v[k];
+            let p = src.v[k];
             // (No `%`: an integer division per edge shows in the profile.)
             let k1 = if k + 1 == n { 0 } else { k + 1 };
-            let q = cur.v[k1];
+            let q = src.v[k1];
             let sp = sides[k];
             let sq = sides[k1];
             let pin = sp >= 0.0;
             let qin = sq >= 0.0;
             if pin {
-                push(&mut next, p, cur.owner[k]);
+                push(dst, p, src.owner[k]);
                 if !qin {
                     let t = sp / (sp - sq);
-                    push(&mut next, p + (q - p).scale(t), Owner::B(m as u8));
+                    push(dst, p + (q - p).scale(t), Owner::B(m as u8));
                 }
             } else if qin {
                 let t = sp / (sp - sq);
-                push(&mut next, p + (q - p).scale(t), cur.owner[k]);
+                push(dst, p + (q - p).scale(t), src.owner[k]);
             }
         }
-        std::mem::swap(&mut cur, &mut next);
+        cur = 1 - cur;
+        if buf[cur].n == 0 {
+            return Clipped::default();
+        }
     }
-    cur
+    buf[cur]
 }
 
 #[inline]

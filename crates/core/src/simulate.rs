@@ -199,9 +199,10 @@ const D: [f64; 7] = [
     69997945.0 / 29380423.0,
 ];
 
-/// The largest value of a quantity sampled at the step ends, refined by a
-/// parabola through the three samples around a local maximum (so that the
-/// peak does not depend on where the steps happen to end).
+/// The largest value of a quantity known only at points (the contact
+/// force): the step ends flag a local maximum that may beat the best so far,
+/// and [`brent_max`] then finds it on the dense output of the two steps
+/// around it, so that the peak does not depend on where the steps end.
 #[derive(Clone, Copy, Debug)]
 struct Peak {
     last: [(f64, f64); 3],
@@ -217,35 +218,149 @@ impl Peak {
             best: (t, v),
         }
     }
-    fn push(&mut self, t: f64, v: f64) {
+    /// Adds a step-end sample; returns the bracket `(t0, t1, v1, t2)` when
+    /// the middle one of the last three is a local maximum at least as high
+    /// as the best so far (the real peak lies in `(t0, t2)`).
+    fn push(&mut self, t: f64, v: f64) -> Option<(f64, f64, f64, f64)> {
         self.last = [self.last[1], self.last[2], (t, v)];
         self.n += 1;
+        let before = self.best.1;
         if v > self.best.1 {
             self.best = (t, v);
         }
-        if self.n < 3 {
-            return;
-        }
         let [(t0, v0), (t1, v1), (t2, v2)] = self.last;
-        if !(v1 >= v0 && v1 >= v2 && v1 >= self.best.1 && t1 > t0 && t2 > t1) {
-            return;
+        (self.n >= 3 && v1 >= v0 && v1 >= v2 && v1 >= before && t1 > t0 && t2 > t1)
+            .then_some((t0, t1, v1, t2))
+    }
+    fn offer(&mut self, t: f64, v: f64) {
+        if v > self.best.1 {
+            self.best = (t, v);
         }
-        let d01 = (v1 - v0) / (t1 - t0);
-        let d12 = (v2 - v1) / (t2 - t1);
-        let a = (d12 - d01) / (t2 - t0);
-        if a < 0.0 {
-            let ts = 0.5 * (t0 + t1) - d01 / (2.0 * a);
-            if ts > t0 && ts < t2 {
-                let vs = v0 + (ts - t0) * d01 + a * (ts - t0) * (ts - t1);
-                // A parabola whose vertex lies inside the stencil rises at most
-                // a quarter of the stencil's drop above its best sample; more
-                // means a kink at the peak, where the sample itself is kept.
-                if vs >= v1 && vs <= v1 + 0.25 * (v1 - v0.min(v2)) {
-                    self.best = (ts, vs);
+    }
+}
+
+/// Brent's maximisation of `f` on `[a, b]` from the point `x` (where `f` is
+/// `fx`), to `tol` [s] in the abscissa : golden sections with parabolic steps.
+fn brent_max(
+    mut f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    x: f64,
+    fx: f64,
+    tol: f64,
+) -> (f64, f64) {
+    const C: f64 = 0.381_966_011_250_105_1;
+    let (mut a, mut b) = (a, b);
+    let (mut x, mut w, mut v) = (x, x, x);
+    // Minimise g = -f.
+    let (mut gx, mut gw, mut gv) = (-fx, -fx, -fx);
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    for _ in 0..60 {
+        let xm = 0.5 * (a + b);
+        let tol1 = tol + 1e-12 * x.abs();
+        let tol2 = 2.0 * tol1;
+        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            let r = (x - w) * (gx - gv);
+            let mut q = (x - v) * (gx - gw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let e_old = e;
+            e = d;
+            if p.abs() < (0.5 * q * e_old).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = if xm >= x { tol1 } else { -tol1 };
                 }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = C * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
+        } else {
+            x + if d > 0.0 { tol1 } else { -tol1 }
+        };
+        let gu = -f(u);
+        if gu <= gx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, gv, w, gw, x, gx) = (w, gw, x, gx, u, gu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if gu <= gw || w == x {
+                (v, gv, w, gw) = (w, gw, u, gu);
+            } else if gu <= gv || v == x || v == w {
+                (v, gv) = (u, gu);
             }
         }
     }
+    (x, -gx)
+}
+
+/// The largest value of a quantity whose rate is known at the step ends:
+/// where the rate turns from positive to negative inside a step, the peak is
+/// the maximum of the cubic Hermite interpolant of the two ends (fourth-order
+/// accurate in the step, so the peak hardly depends on where the steps end).
+#[derive(Clone, Copy, Debug)]
+struct RatePeak {
+    last: (f64, f64, f64),
+    best: (f64, f64),
+}
+
+impl RatePeak {
+    fn new(t: f64, v: f64, rate: f64) -> Self {
+        RatePeak {
+            last: (t, v, rate),
+            best: (t, v),
+        }
+    }
+    fn push(&mut self, t: f64, v: f64, rate: f64) {
+        let (t0, v0, r0) = self.last;
+        self.last = (t, v, rate);
+        if v > self.best.1 {
+            self.best = (t, v);
+        }
+        let h = t - t0;
+        if !(r0 > 0.0 && rate <= 0.0 && h > 0.0) {
+            return;
+        }
+        let Some((s, vs)) = hermite_peak(v0, r0, v, rate, h) else {
+            return;
+        };
+        if vs > self.best.1 {
+            self.best = (t0 + s * h, vs);
+        }
+    }
+}
+
+/// The previous accepted step, kept so that a peak straddling two steps can
+/// be searched on both: its dense output, start, step size (the dense
+/// output's parameter), and the memory and door state it was taken with.
+struct PrevStep {
+    r: [Vec<f64>; 5],
+    t0: f64,
+    h: f64,
+    mem: Memories,
+    door: bool,
 }
 
 /// The reusable buffers of one run (a per-thread workspace).
@@ -258,6 +373,8 @@ struct Work {
     dyi: Vec<f64>,
     d: Derived,
     probe: Probe,
+    /// Spring-peak candidates of a step: secant estimate [s], element, spring.
+    cands: Vec<(f64, usize, usize)>,
     evals: u64,
 }
 
@@ -305,6 +422,7 @@ impl Work {
                 d: Derived::new(m),
                 evals: 0,
             },
+            cands: Vec::new(),
             evals: 0,
         }
     }
@@ -318,46 +436,123 @@ fn dense(r: &[Vec<f64>; 5], th: f64, out: &mut [f64]) {
     }
 }
 
-/// Illinois root of `f` between t0 (f0) and t1 (f1) of opposite signs, to 1e-10 s;
-/// the time returned lies on t1's side of the crossing (or on it).
-fn root(mut f: impl FnMut(f64) -> f64, mut t0: f64, mut f0: f64, mut t1: f64, mut f1: f64) -> f64 {
-    let mut side = 0;
-    for _ in 0..80 {
-        if (t1 - t0).abs() < 1e-10 {
-            break;
+/// Root tolerance of the events [s] (0.1 ns: a spring's share is flat at its
+/// peak, and a cut 1e-10 s off commits it off by `share'' dt^2 / 2`, ~1e-18 m^2).
+const ROOT_TOL_S: f64 = 1e-10;
+
+/// Root of `f` between t0 (f0) and t1 (f1) of opposite signs, to `tol` [s],
+/// by Brent's method (secant and inverse quadratic steps, bisection when
+/// they stall, and never a step below the tolerance, so a good estimate is
+/// bracketed tightly at once). `guess` (NaN for none) is tried first. The
+/// time returned lies on t1's side of the crossing (or on it): an action
+/// taken at the event (the door engaging) finds the crossing already made,
+/// and no discontinuity is left inside the next step.
+fn root(
+    mut f: impl FnMut(f64) -> f64,
+    t0: f64,
+    f0: f64,
+    t1: f64,
+    f1: f64,
+    guess: f64,
+    tol: f64,
+) -> f64 {
+    let end_positive = f1 > 0.0;
+    let (mut a, mut fa, mut b, mut fb) = (t0, f0, t1, f1);
+    if guess > t0.min(t1) && guess < t0.max(t1) {
+        let fg = f(guess);
+        if fg == 0.0 {
+            return guess;
         }
-        let t = if f1 != f0 {
-            (t0 * f1 - t1 * f0) / (f1 - f0)
+        if (fg > 0.0) == end_positive {
+            (b, fb) = (guess, fg);
         } else {
-            0.5 * (t0 + t1)
-        };
-        let t = if t > t0.min(t1) && t < t0.max(t1) {
-            t
-        } else {
-            0.5 * (t0 + t1)
-        };
-        let ft = f(t);
-        if ft == 0.0 || (ft > 0.0) == (f1 > 0.0) {
-            t1 = t;
-            f1 = ft;
-            if side == -1 {
-                f0 *= 0.5;
-            }
-            side = -1;
-        } else {
-            t0 = t;
-            f0 = ft;
-            if side == 1 {
-                f1 *= 0.5;
-            }
-            side = 1;
+            (a, fa) = (guess, fg);
         }
     }
-    // The end on the far side of the crossing (the sign the step ended with),
-    // so that an action taken at the event (the door engaging) finds the
-    // crossing already made, and no discontinuity is left inside the next step.
-    // (t1 always keeps the end's sign: the Illinois halving scales, never flips.)
-    t1
+    let (mut c, mut fc) = (b, fb);
+    let (mut d, mut e) = (b - a, b - a);
+    for _ in 0..100 {
+        if (fb > 0.0) == (fc > 0.0) {
+            (c, fc) = (a, fa);
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            (a, fa) = (b, fb);
+            (b, fb) = (c, fc);
+            (c, fc) = (a, fa);
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 {
+            break;
+        }
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            }
+            p = p.abs();
+            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
+        } else {
+            d = xm;
+            e = d;
+        }
+        (a, fa) = (b, fb);
+        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
+        fb = f(b);
+    }
+    // b and c bracket the crossing (or b is on it): the one with the end's sign.
+    if fb == 0.0 || (fb > 0.0) == end_positive {
+        b
+    } else {
+        c
+    }
+}
+
+/// The peak of the cubic Hermite interpolant of a quantity with values `v0`,
+/// `v1` and rates `r0 > 0 >= r1` at the ends of a step of length `h`: the
+/// fraction of the step where it lies and the value there.
+fn hermite_peak(v0: f64, r0: f64, v1: f64, r1: f64, h: f64) -> Option<(f64, f64)> {
+    // p'(s) = a s^2 + b s + c on s in [0, 1], p'(0) > 0 >= p'(1).
+    let (d0, d1) = (h * r0, h * r1);
+    let a = 6.0 * (v0 - v1) + 3.0 * (d0 + d1);
+    let b = 6.0 * (v1 - v0) - 4.0 * d0 - 2.0 * d1;
+    let c = d0;
+    let s = if a.abs() < 1e-14 * (b.abs() + c.abs()) {
+        -c / b
+    } else {
+        // With p'(0) > 0 >= p'(1) exactly one root lies in (0, 1].
+        let disc = (b * b - 4.0 * a * c).max(0.0);
+        let q = -0.5 * (b + b.signum() * disc.sqrt());
+        let (s1, s2) = (q / a, if q != 0.0 { c / q } else { f64::NAN });
+        if (0.0..=1.0).contains(&s1) { s1 } else { s2 }
+    };
+    if !(0.0..=1.0).contains(&s) {
+        return None;
+    }
+    let (s2, s3) = (s * s, s * s * s);
+    let v = (2.0 * s3 - 3.0 * s2 + 1.0) * v0
+        + (s3 - 2.0 * s2 + s) * d0
+        + (-2.0 * s3 + 3.0 * s2) * v1
+        + (s3 - s2) * d1;
+    Some((s, v))
 }
 
 /// First time in (t0, t1] at which `pred` turns true, by bisection to 1e-7 s (pred(t0) false, pred(t1) true).
@@ -543,8 +738,20 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
     let mut prev_share = w.d.el_share.clone();
     let mut prev_share_rate = w.d.el_share_rate.clone();
     let mut peak_force = Peak::new(0.0, w.d.contact_force.norm());
-    let mut peak_station = Peak::new(0.0, w.d.delta);
-    let mut peak_zone: Vec<Peak> = prev_zone_c.iter().map(|&c| Peak::new(0.0, c)).collect();
+    let mut prev = PrevStep {
+        r: w.r.clone(),
+        t0: 0.0,
+        h: 0.0,
+        mem: mem.clone(),
+        door,
+    };
+    let mut peak_station = RatePeak::new(0.0, w.d.delta, w.d.delta_dot);
+    let mut peak_zone: Vec<RatePeak> = (0..nb)
+        .map(|j| {
+            let wj = m.b.zones[j].width_m;
+            RatePeak::new(0.0, prev_zone_c[j], w.d.zone_rate_b[j] / wj)
+        })
+        .collect();
 
     let mut t_stop = t_end;
     while t < t_stop * (1.0 - 1e-12) {
@@ -643,6 +850,8 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                     prev_gap,
                     t1,
                     d.gap,
+                    f64::NAN,
+                    ROOT_TOL_S,
                 );
                 cut = Some((tc, 0));
             }
@@ -657,43 +866,77 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                     prev_closing,
                     t1,
                     closing1,
+                    f64::NAN,
+                    ROOT_TOL_S,
                 );
                 if cut.is_none_or(|(c, _)| tc < c) {
                     cut = Some((tc, 1));
                 }
             }
         }
-        // A spring that was loading at the step start and is below that
-        // share at its end passed its peak inside the step, where the step
-        // still used the loading curve: cut the step at the peak (where the
-        // share's rate vanishes) so that the memory is committed there and
-        // unloading starts on the right branch.
+        // A spring that was loading on its envelope at the step start and
+        // whose share shrinks at its end passed its peak inside the step,
+        // where the step still used the loading curve: cut the step at the
+        // peak (where the share's rate vanishes) so that the memory is
+        // committed there and unloading starts on the right branch. Both
+        // springs of an element follow the element's area rate, so one
+        // spring per element stands for both. The candidates are tried in
+        // the order of their secant estimates; a candidate already past its
+        // peak at the cut found so far moves the cut before it.
         if switched {
-            let Work { r, probe, d, .. } = &mut w;
+            let Work {
+                r, probe, d, cands, ..
+            } = &mut w;
             let t_limit = cut.map_or(t1, |(c, _)| c);
-            let mut first: Option<f64> = None;
+            cands.clear();
             for e in 0..m.elements.len() {
                 for s in 0..2 {
-                    let started_loading = prev_share_rate[e][s] > 0.0
-                        && prev_share[e][s] >= mem.springs[e][s].p_k * (1.0 - 1e-12);
-                    if started_loading
-                        && d.el_share[e][s] < prev_share[e][s]
-                        && d.el_share_rate[e][s] < 0.0
-                    {
-                        let tc = root(
-                            |tt| probe.at(m, r, t0, h, &mem, door, tt).el_share_rate[e][s],
-                            t0,
-                            prev_share_rate[e][s],
-                            t1,
-                            d.el_share_rate[e][s],
-                        );
-                        if tc < t_limit && first.is_none_or(|f| tc < f) {
-                            first = Some(tc);
-                        }
+                    let (r0, r1) = (prev_share_rate[e][s], d.el_share_rate[e][s]);
+                    let started_loading =
+                        r0 > 0.0 && prev_share[e][s] >= mem.springs[e][s].p_k * (1.0 - 1e-12);
+                    if started_loading && r1 < 0.0 {
+                        cands.push((t0 + (t1 - t0) * r0 / (r0 - r1), e, s));
+                        break;
                     }
                 }
             }
-            if let Some(tc) = first {
+            cands.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let mut first: Option<f64> = None;
+            let mut end = (t1, None::<usize>);
+            // (element, spring, share and rate at the bracket's end)
+            let mut next = cands
+                .first()
+                .map(|c| (c.1, c.2, d.el_share[c.1][c.2], d.el_share_rate[c.1][c.2]));
+            // Each pass moves the cut earlier; the count bounds the passes.
+            let mut passes = cands.len();
+            while let Some((e, s, v_end, f_end)) = next.take() {
+                let (v0, r0) = (prev_share[e][s], prev_share_rate[e][s]);
+                // The Hermite cubic's peak is a first guess good to O(h^3).
+                let guess = hermite_peak(v0, r0, v_end, f_end, end.0 - t0)
+                    .map_or(f64::NAN, |(th, _)| t0 + th * (end.0 - t0));
+                let tc = root(
+                    |tt| probe.at(m, r, t0, h, &mem, door, tt).el_share_rate[e][s],
+                    t0,
+                    r0,
+                    end.0,
+                    f_end,
+                    guess,
+                    ROOT_TOL_S,
+                );
+                first = Some(tc);
+                end = (tc, Some(e));
+                // Is another candidate already past its peak at tc? The root's
+                // last evaluation lies within the tolerance of tc.
+                let dp = &probe.d;
+                passes -= 1;
+                if passes > 0 {
+                    next = cands
+                        .iter()
+                        .find(|c| Some(c.1) != end.1 && dp.el_share_rate[c.1][c.2] < 0.0)
+                        .map(|c| (c.1, c.2, dp.el_share[c.1][c.2], dp.el_share_rate[c.1][c.2]));
+                }
+            }
+            if let Some(tc) = first.filter(|&tc| tc < t_limit) {
                 cut = Some((tc, 2));
             }
         }
@@ -726,6 +969,8 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                     prev_delta - thr,
                     t1,
                     d.delta - thr,
+                    f64::NAN,
+                    ROOT_TOL_S,
                 );
                 metrics.time_to_200mm_s = Some(tc - t_first);
             }
@@ -739,6 +984,8 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                         prev_zone_c[j] - thr,
                         t1,
                         c1 - thr,
+                        f64::NAN,
+                        ROOT_TOL_S,
                     );
                     metrics.zones[j].time_to_200mm_s = Some(tc - t_first);
                 }
@@ -791,13 +1038,33 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         }
         // Peaks and flags at the step end.
         let d = &w.d;
-        peak_force.push(t1, d.contact_force.norm());
-        peak_station.push(t1, d.delta);
+        if let Some((ta, tm, vm, tb)) = peak_force.push(t1, d.contact_force.norm()) {
+            // (ta, tm) is the previous step, (tm, tb) = (t0, t1) this one.
+            let (r, probe) = (&w.r, &mut w.probe);
+            let (ts, vs) = brent_max(
+                |tt| {
+                    if tt <= t0 {
+                        probe.at(m, &prev.r, prev.t0, prev.h, &prev.mem, prev.door, tt)
+                    } else {
+                        probe.at(m, r, t0, h, &mem, door, tt)
+                    }
+                    .contact_force
+                    .norm()
+                },
+                ta,
+                tb,
+                tm,
+                vm,
+                1e-8,
+            );
+            peak_force.offer(ts, vs);
+        }
+        peak_station.push(t1, d.delta, d.delta_dot);
         let mut total_b = 0.0;
         for j in 0..nb {
             let c = d.zone_p_b[j] / m.b.zones[j].width_m;
             total_b += d.zone_p_b[j];
-            peak_zone[j].push(t1, c);
+            peak_zone[j].push(t1, c, d.zone_rate_b[j] / m.b.zones[j].width_m);
             prev_zone_c[j] = c;
         }
         if total_b > max_total_b.0 {
@@ -822,9 +1089,17 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 ));
             }
         }
+        // This step becomes the previous one (before its memory is committed).
+        prev.mem.springs.copy_from_slice(&mem.springs);
+        prev.mem.hints.copy_from_slice(&mem.hints);
+        prev.door = door;
+        prev.t0 = t0;
+        prev.h = h;
+        std::mem::swap(&mut prev.r, &mut w.r);
+        let d = &w.d;
         // Memory and event actions.
         if switched {
-            dynamics::commit(m, d, &mut mem);
+            dynamics::commit_peaks(m, d, &mut mem);
         } else {
             dynamics::commit(m, d, &mut peak);
             mem.hints.copy_from_slice(&peak.hints);

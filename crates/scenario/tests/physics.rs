@@ -18,10 +18,17 @@ fn momentum(m: &broadside_core::Model, s: &Sample) -> ([f64; 2], f64) {
     (p, l)
 }
 
-#[test]
-fn momentum_is_conserved_without_road_friction() {
-    let m = model("tz1.toml", &["road.mu=0", "solver.rtol=1e-6"]);
+/// Worst relative drift of the linear and the angular momentum (about the
+/// origin) over the output grid of a frictionless TZ1 run.
+fn momentum_drift(sets: &[&str]) -> (f64, f64) {
+    let mut all = vec!["road.mu=0"];
+    all.extend_from_slice(sets);
+    let m = model("tz1.toml", &all);
     let out = run(&m, true);
+    assert!(
+        out.metrics.peak_contact_force_n > 1e5,
+        "the cars did collide"
+    );
     let (p0, l0) = momentum(&m, &out.history[0]);
     let pn = p0[0].hypot(p0[1]);
     let mut worst_p: f64 = 0.0;
@@ -31,18 +38,32 @@ fn momentum_is_conserved_without_road_friction() {
         worst_p = worst_p.max((p[0] - p0[0]).hypot(p[1] - p0[1]) / pn);
         worst_l = worst_l.max((l - l0).abs() / l0.abs());
     }
+    (worst_p, worst_l)
+}
+
+#[test]
+fn momentum_is_conserved_without_road_friction() {
+    // A relative tolerance of 1e-6; the absolute one (on metres and metres
+    // per second, where the states are of order 1 to 10) is set below it so
+    // that the relative one governs. The grid samples lie inside steps, on
+    // the dense output, so they carry its error as well as the steps'.
+    let (p, l) = momentum_drift(&["solver.rtol=1e-6", "solver.atol=1e-8"]);
     assert!(
-        out.metrics.peak_contact_force_n > 1e5,
-        "the cars did collide"
+        p < 1e-9,
+        "linear momentum drift {p:e} (relative), expected < 1e-9"
     );
     assert!(
-        worst_p < 1e-9,
-        "linear momentum drift {worst_p:e} (relative), expected < 1e-9"
+        l < 1e-6,
+        "angular momentum drift {l:e} (relative), expected < 1e-6"
     );
+    // The angular drift is the integrator's error: it shrinks with the tolerance.
+    let (p2, l2) = momentum_drift(&["solver.rtol=1e-8", "solver.atol=1e-10"]);
+    assert!(p2 < 1e-9, "linear momentum drift {p2:e} at rtol 1e-8");
     assert!(
-        worst_l < 1e-6,
-        "angular momentum drift {worst_l:e} (relative), expected < 1e-6"
+        l2 < 0.2 * l,
+        "angular drift {l2:e} at rtol 1e-8 is not well below {l:e} at rtol 1e-6"
     );
+    eprintln!("angular momentum drift: {l:.2e} at rtol 1e-6, {l2:.2e} at rtol 1e-8");
 }
 
 #[test]
@@ -104,9 +125,7 @@ fn mirrored_impact_gives_the_same_metrics() {
             "car_b.dummy.v_m=-0.40",
         ],
     );
-    // Until the first spring unloads (about 50 ms) the mirrored runs agree
-    // to 1e-10: the occupant's hazard figures are held to 1e-6 as asked.
-    let exact = [
+    let pairs = [
         (
             "hip impact velocity",
             base.hip_impact_velocity_mps.unwrap(),
@@ -122,20 +141,6 @@ fn mirrored_impact_gives_the_same_metrics() {
             base.time_to_200mm_s.unwrap(),
             mirror.time_to_200mm_s.unwrap(),
         ),
-    ];
-    for (what, a, b) in exact {
-        assert!(
-            rel(a, b) < 1e-6,
-            "{what}: {a} vs mirrored {b} (relative {:.2e})",
-            rel(a, b)
-        );
-    }
-    // Later quantities carry the unloading and reloading of the springs;
-    // there the two step sequences leave a discrepancy that a tighter
-    // tolerance does not remove (measured: up to 1.3e-5 at rtol 1e-10, 6e-5
-    // for the peak force), so they are held to 1e-4. Its source is an open
-    // question recorded in the notes.
-    let later = [
         ("delta-V A", base.delta_v_a_mps, mirror.delta_v_a_mps),
         ("delta-V B", base.delta_v_b_mps, mirror.delta_v_b_mps),
         (
@@ -164,22 +169,38 @@ fn mirrored_impact_gives_the_same_metrics() {
             mirror.peak_station_intrusion_m,
         ),
     ];
-    for (what, a, b) in later {
+    for (what, a, b) in pairs {
         assert!(
-            rel(a, b) < 1e-4,
+            rel(a, b) < 1e-6,
             "{what}: {a} vs mirrored {b} (relative {:.2e})",
             rel(a, b)
         );
     }
+    assert_eq!(base.zones.len(), mirror.zones.len());
     for (za, zb) in base.zones.iter().zip(&mirror.zones) {
-        let r = rel(za.peak_intrusion_m, zb.peak_intrusion_m);
-        assert!(
-            r < 1e-4,
-            "{}: {} vs {} (relative {r:.2e})",
-            za.zone,
-            za.peak_intrusion_m,
-            zb.peak_intrusion_m
-        );
+        for (what, a, b) in [
+            ("peak intrusion", za.peak_intrusion_m, zb.peak_intrusion_m),
+            (
+                "residual intrusion",
+                za.residual_intrusion_m,
+                zb.residual_intrusion_m,
+            ),
+            ("energy", za.energy_j, zb.energy_j),
+        ] {
+            let r = rel(a, b);
+            assert!(
+                r < 1e-6,
+                "{} {what}: {a} vs {b} (relative {r:.2e})",
+                za.zone
+            );
+        }
+    }
+    for (ca, cb) in base
+        .contour_end_of_compression_m
+        .iter()
+        .zip(&mirror.contour_end_of_compression_m)
+    {
+        assert!(rel(*ca, *cb) < 1e-6, "contour: {ca} vs {cb}");
     }
 }
 
