@@ -119,6 +119,9 @@ pub struct ValidateArgs {
     /// (NHTSA) or every float column the two runs share
     #[arg(long, value_delimiter = ',')]
     pub channels: Vec<String>,
+    /// Do not redraw the run folder's charts (with the validation chart)
+    #[arg(long)]
+    pub no_charts: bool,
 }
 
 pub fn run(cmd: &NhtsaCmd) -> Result<()> {
@@ -687,23 +690,36 @@ fn print_lumped(
     println!(
         "energy, mass-weighted crush (compartment + engine + dummies, each from its own accelerometer):"
     );
+    let parts = fr::parts_10146(engine_kg);
+    let fitted = fr::fit_part_mass(record, an, options, &parts[1..], &parts[0].channels);
+    let mut masses = vec![(engine_kg, "estimate".to_string())];
+    match &fitted {
+        Ok((kg, explained)) if kg.is_finite() && *kg > 0.0 => {
+            println!(
+                "  engine's effective mass fitted from the force balance F = -sum m_i a_i: {kg:.0} kg (explains {:.0} % of the force's variance)",
+                100.0 * explained
+            );
+            masses.insert(0, (*kg, "fitted".to_string()));
+            meta["engine_effective_mass_fit"] =
+                serde_json::json!({"mass_kg": kg, "variance_explained": explained});
+        }
+        Ok((kg, _)) => println!("  engine mass fit unusable ({kg:.1} kg)"),
+        Err(e) => println!("  engine mass fit not available: {e}"),
+    }
+    masses.push((0.8 * engine_kg, "sensitivity".into()));
+    masses.push((1.2 * engine_kg, "sensitivity".into()));
     let mut rows = Vec::new();
-    for kg in [engine_kg, 0.8 * engine_kg, 1.2 * engine_kg] {
+    for (kg, what) in masses {
         match fr::lumped_crush(record, an, options, &fr::parts_10146(kg)) {
             Ok(l) => {
                 println!(
-                    "  engine {kg:.0} kg{}: peak crush {:.1} mm, work {:.1} kJ vs KE {:.1} kJ ({:+.1} %)",
-                    if kg == engine_kg {
-                        " (estimate)"
-                    } else {
-                        " (sensitivity)"
-                    },
+                    "  engine {kg:.0} kg ({what}): peak crush {:.1} mm, work {:.1} kJ vs KE {:.1} kJ ({:+.1} %)",
                     l.peak_crush_m() * 1e3,
                     l.work_j / 1e3,
                     l.kinetic_energy_j / 1e3,
                     100.0 * (l.work_ratio() - 1.0)
                 );
-                rows.push(serde_json::json!({"engine_kg": kg, "work_j": l.work_j, "work_ratio": l.work_ratio(), "peak_crush_m": l.peak_crush_m()}));
+                rows.push(serde_json::json!({"engine_kg": kg, "mass_source": what, "work_j": l.work_j, "work_ratio": l.work_ratio(), "peak_crush_m": l.peak_crush_m()}));
             }
             Err(e) => println!("  not available: {e}"),
         }
@@ -858,5 +874,12 @@ pub fn validate(a: &ValidateArgs) -> Result<()> {
         "wrote {} and validation.json",
         a.run_dir.join("validation.parquet").display()
     );
+    if !a.no_charts {
+        // The run folder's charts, now with simulated against measured per channel.
+        match broadside_report::draw_run(&a.run_dir) {
+            Ok(r) => crate::report_cmd::print(&r),
+            Err(e) => eprintln!("warning: charts not drawn: {e:#}"),
+        }
+    }
     Ok(())
 }

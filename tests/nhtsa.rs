@@ -41,9 +41,11 @@ fn text(o: &std::process::Output) -> (String, String) {
 /// 95, with an estimated 215 kg incl. transaxle; the two dummies, pelvis
 /// channels 20/66, 78 and 49 kg) gives +8.9 % (engine 172..258 kg: +10.4..
 /// +7.3 %), within 10 %; the uninstrumented front structure, which stops
-/// first, would lower it further. So: the compartment figure is asserted
-/// as measured (within 20 %), the mass-weighted one within the acceptance's
-/// 10 %, with the engine mass named as the estimate it rests on.
+/// first, would lower it further. The mass need not be guessed: fitting it
+/// so that the parts' inertial forces add up to the barrier force
+/// (`fit_part_mass`) gives an effective 390 kg (engine with what stops with
+/// it) and +2.6 %. So: the compartment figure is asserted as measured
+/// (within 20 %), the mass-weighted ones within the acceptance's 10 %.
 #[test]
 fn energy_cross_check_closes_with_the_mass_weighted_crush() {
     let Some(dir) = test_10146() else { return };
@@ -85,6 +87,26 @@ fn energy_cross_check_closes_with_the_mass_weighted_crush() {
     assert!(
         mixed < compartment,
         "weighting in the earlier-stopping engine must lower the work"
+    );
+    let parts = fr::parts_10146(215.0);
+    let (kg, explained) =
+        fr::fit_part_mass(&record, &a, &options, &parts[1..], &parts[0].channels).unwrap();
+    let fitted = fr::lumped_crush(&record, &a, &options, &fr::parts_10146(kg)).unwrap();
+    let fit_ratio = fitted.work_ratio() - 1.0;
+    println!(
+        "engine effective mass fitted: {kg:.0} kg ({:.0} % of the force variance), work {:+.1} %",
+        100.0 * explained,
+        100.0 * fit_ratio
+    );
+    // Between the bare engine and a fifth of the car: 10 to 30 % of 1719 kg.
+    assert!(
+        (170.0..520.0).contains(&kg),
+        "fitted engine mass {kg:.0} kg"
+    );
+    assert!(
+        fit_ratio.abs() < 0.10 && fit_ratio < mixed,
+        "fitted mass: work/KE - 1 = {:+.1} %",
+        100.0 * fit_ratio
     );
     let c = a.checks.crush.unwrap();
     assert!(
@@ -268,7 +290,24 @@ fn validate(
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run_dir.join("validation.json")).unwrap())
             .unwrap();
-    j.as_object().unwrap().clone()
+    let j = j.as_object().unwrap().clone();
+    // The chart of each pair: one panel per channel, titled with its r.
+    let svg = std::fs::read_to_string(run_dir.join("charts/validation.svg"))
+        .unwrap_or_else(|e| panic!("charts/validation.svg: {e}\n{stdout}"));
+    for (channel, r) in &j {
+        if let Some(r) = r.as_f64() {
+            let title = format!("{channel} (r = {r:.3})");
+            assert!(svg.contains(&title), "validation.svg lacks {title:?}");
+        }
+    }
+    let index = std::fs::read_to_string(run_dir.join("charts/index.html"))
+        .or_else(|_| std::fs::read_to_string(run_dir.join("index.html")))
+        .unwrap();
+    assert!(
+        index.contains("validation.svg"),
+        "index.html lists the validation chart"
+    );
+    j
 }
 
 /// A copy of `from`'s history with every float column but t_s mapped by

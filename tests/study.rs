@@ -460,3 +460,93 @@ fn a_crossed_study_ranks_layouts_over_the_speeds() {
         }
     }
 }
+
+#[test]
+fn a_saltelli_study_reports_sobol_indices_with_intervals() {
+    // Three factors on a Saltelli design: 48 base points x (3 + 2) runs.
+    let dir = tmpdir("study-sobol");
+    let tz1 = root().join("data/scenarios/tz1.toml");
+    let f = dir.join("sobol.toml");
+    std::fs::write(
+        &f,
+        format!(
+            r#"name = "sobol"
+scenario = "{}"
+samples = 48
+seed = 5
+design = "saltelli"
+chunk_size = 64
+
+[[factor]]
+key = "car_a.speed_kmh"
+range = [40.0, 65.0]
+
+[[factor]]
+key = "occupant.hip_u_m"
+range = [0.25, 0.35]
+
+[[factor]]
+key = "car_b.speed_kmh"
+range = [22.0, 24.0]
+
+[sensitivity]
+outputs = ["hip_impact_velocity_mps"]
+resamples = 100
+"#,
+            tz1.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let text = ok(study(&[s(&f), "--out", s(&out), "--no-charts", "-q"]));
+    assert!(text.contains("sobol_total"), "{text}");
+    assert_eq!(ids(&out.join("runs.parquet")).len(), 48 * 5);
+    let sens = Table::read_parquet(&out.join("sensitivity.parquet")).unwrap();
+    let (Some(Values::Str(factor)), Some(Values::Str(measure)), Some(Values::Bool(zero))) = (
+        sens.get("factor"),
+        sens.get("measure"),
+        sens.get("contains_zero"),
+    ) else {
+        panic!("sensitivity columns: {:?}", sens.names)
+    };
+    let (value, low, high) = (
+        sens.f64s("value").unwrap(),
+        sens.f64s("low").unwrap(),
+        sens.f64s("high").unwrap(),
+    );
+    let index = |f: &str, m: &str| {
+        (0..factor.len())
+            .find(|&i| factor[i] == f && measure[i] == m)
+            .unwrap_or_else(|| panic!("no {m} for {f}"))
+    };
+    for f in ["car_a.speed_kmh", "occupant.hip_u_m", "car_b.speed_kmh"] {
+        for m in ["sobol_first", "sobol_total"] {
+            let i = index(f, m);
+            assert!(
+                low[i] <= high[i] && value[i].is_finite(),
+                "{f} {m}: {} [{}, {}]",
+                value[i],
+                low[i],
+                high[i]
+            );
+            assert_eq!(zero[i], Some(low[i] <= 0.0 && high[i] >= 0.0), "{f} {m}");
+        }
+    }
+    // Car A's speed over 40-65 km/h drives the hip impact far more than a
+    // 2 km/h change of car B's: its total index is the largest and its
+    // interval lies clear of the other two's.
+    let speed = index("car_a.speed_kmh", "sobol_total");
+    for f in ["occupant.hip_u_m", "car_b.speed_kmh"] {
+        let i = index(f, "sobol_total");
+        assert!(
+            low[speed] > high[i],
+            "speed {} [{}, {}] vs {f} {} [{}, {}]",
+            value[speed],
+            low[speed],
+            high[speed],
+            value[i],
+            low[i],
+            high[i]
+        );
+    }
+}

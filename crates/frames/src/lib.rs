@@ -141,7 +141,7 @@ pub fn history_frame(m: &Model, history: &[Sample]) -> Result<DataFrame, FrameEr
     DataFrame::new(history.len(), columns).map_err(|e| FrameError::Build(e.to_string()))
 }
 
-fn tmp_path(path: &Path) -> PathBuf {
+pub(crate) fn tmp_path(path: &Path) -> PathBuf {
     let mut name = path
         .file_name()
         .map(|s| s.to_os_string())

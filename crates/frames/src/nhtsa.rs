@@ -263,6 +263,75 @@ pub fn lumped_crush(
     })
 }
 
+/// The mass \[kg\] that `part`'s accelerometers stand for, fitted so that
+/// the parts' inertial forces add up to the barrier force: with the
+/// compartment taking the rest of the test mass, `F = -sum m_i a_i` reads
+/// `F + M a_c - sum_f m_f (a_c - a_f) = m (a_c - a_part)` over the fixed
+/// parts `f`, and `m` is its least-squares solution over the pulse (where
+/// the force exceeds 5 % of its peak, up to the compartment's peak crush).
+/// The part then carries whatever stops with it (for the engine: the
+/// transaxle, radiator, rails ahead of the compartment), which is what the
+/// centre-of-mass crush needs. Returns the mass and the share of the
+/// force's variance the fitted balance explains.
+pub fn fit_part_mass(
+    record: &TestRecord,
+    analysis: &BarrierAnalysis,
+    options: &BarrierOptions,
+    fixed: &[LumpedPart],
+    part_channels: &[u32],
+) -> Result<(f64, f64), broadside_nhtsa::NhtsaError> {
+    let m = analysis.mass_kg;
+    let comp = &analysis.crush;
+    let history = |channels: &[u32]| {
+        crush_history(
+            record,
+            &BarrierOptions {
+                accel_channels: Some(channels.to_vec()),
+                ..options.clone()
+            },
+        )
+    };
+    let part = history(part_channels)?;
+    let fixed_h: Vec<(f64, CrushHistory)> = fixed
+        .iter()
+        .map(|f| history(&f.channels).map(|h| (f.mass_kg, h)))
+        .collect::<Result<_, _>>()?;
+    let n = fixed_h
+        .iter()
+        .map(|h| h.1.time_s.len())
+        .fold(comp.time_s.len().min(part.time_s.len()), usize::min)
+        .min(comp.peak_index + 1);
+    let time_s = &comp.time_s[..n];
+    let force = resample_linear(&analysis.force.time_s, &analysis.force.total_n, time_s)?;
+    let peak = force.iter().cloned().fold(0.0, f64::max);
+    let (mut rg, mut gg) = (0.0, 0.0);
+    let mut rows = Vec::new();
+    for (k, &f) in force.iter().enumerate().take(n) {
+        if f < 0.05 * peak {
+            continue;
+        }
+        let ac = comp.acceleration_mps2[k];
+        let r = f + m * ac
+            - fixed_h
+                .iter()
+                .map(|(mf, h)| mf * (ac - h.acceleration_mps2[k]))
+                .sum::<f64>();
+        let g = ac - part.acceleration_mps2[k];
+        rg += r * g;
+        gg += g * g;
+        rows.push((k, r, g));
+    }
+    let mass = if gg > 0.0 { rg / gg } else { f64::NAN };
+    // Share of the force's variance explained by the fitted parts' inertia.
+    let mean = rows.iter().map(|&(k, _, _)| force[k]).sum::<f64>() / rows.len().max(1) as f64;
+    let (mut ss_res, mut ss_tot) = (0.0, 0.0);
+    for &(k, r, g) in &rows {
+        ss_res += (r - mass * g).powi(2);
+        ss_tot += (force[k] - mean).powi(2);
+    }
+    Ok((mass, 1.0 - ss_res / ss_tot.max(f64::MIN_POSITIVE)))
+}
+
 /// Names of the measured histories that [`measured_histories`] maps onto a
 /// run's history, with what each is on either side:
 ///

@@ -11,7 +11,8 @@
 use crate::FrameError;
 use broadside_core::Metrics;
 use polars::prelude::*;
-use std::path::Path;
+use std::fs::File;
+use std::path::{Path, PathBuf};
 
 /// The values of one column.
 #[derive(Clone, Debug, PartialEq)]
@@ -113,6 +114,17 @@ impl Table {
             Values::U64(v) => Some(v.iter().map(|x| x.unwrap_or(u64::MAX)).collect()),
             _ => None,
         }
+    }
+
+    /// Only the columns named in `names` that the table has, in its order.
+    pub fn select(&self, names: &[String]) -> Table {
+        let mut t = Table::new();
+        for (n, c) in self.names.iter().zip(&self.columns) {
+            if names.contains(n) {
+                t.push(n.clone(), c.clone());
+            }
+        }
+        t
     }
 
     /// The rows `idx`, in that order.
@@ -227,6 +239,108 @@ impl Table {
     /// Read a Parquet file written by [`Table::write_parquet`].
     pub fn read_parquet(path: &Path) -> Result<Table, FrameError> {
         Table::from_frame(&crate::read_parquet(path)?, path)
+    }
+}
+
+/// Rows per row group of a [`TableWriter`]: fixed, so that a file's bytes
+/// depend on its rows only, not on how they were handed over.
+pub const ROW_GROUP_ROWS: usize = 2048;
+
+/// Writes a table to Parquet a batch at a time, so that a table larger than
+/// memory can be written: rows are buffered and written in row groups of
+/// [`ROW_GROUP_ROWS`]; the file appears (atomically, by rename) at
+/// [`TableWriter::finish`].
+pub struct TableWriter {
+    path: PathBuf,
+    tmp: PathBuf,
+    writer: Option<polars::io::parquet::write::BatchedWriter<File>>,
+    buf: Table,
+    rows: usize,
+}
+
+impl TableWriter {
+    /// Starts `path` (nothing is there until `finish`).
+    pub fn create(path: &Path) -> Self {
+        TableWriter {
+            path: path.to_path_buf(),
+            tmp: crate::tmp_path(path),
+            writer: None,
+            buf: Table::new(),
+            rows: 0,
+        }
+    }
+
+    fn polars_err(&self, e: PolarsError) -> FrameError {
+        FrameError::Polars {
+            file: self.path.clone(),
+            message: e.to_string(),
+        }
+    }
+
+    fn emit(&mut self, t: &Table) -> Result<(), FrameError> {
+        let df = t.to_frame()?;
+        if self.writer.is_none() {
+            let file = File::create(&self.tmp).map_err(|source| FrameError::Io {
+                file: self.tmp.clone(),
+                source,
+            })?;
+            let w = ParquetWriter::new(file)
+                .with_compression(ParquetCompression::Zstd(None))
+                .batched(df.schema())
+                .map_err(|e| self.polars_err(e))?;
+            self.writer = Some(w);
+        }
+        let w = self.writer.as_mut().expect("opened above");
+        w.write_batch(&df).map_err(|e| FrameError::Polars {
+            file: self.path.clone(),
+            message: e.to_string(),
+        })?;
+        self.rows += t.height();
+        Ok(())
+    }
+
+    /// Adds rows (the columns of every call must agree).
+    pub fn write(&mut self, t: &Table) -> Result<(), FrameError> {
+        self.buf.append(t)?;
+        while self.buf.height() >= ROW_GROUP_ROWS {
+            let n = self.buf.height();
+            let head = self.buf.take(&(0..ROW_GROUP_ROWS).collect::<Vec<_>>());
+            self.buf = self.buf.take(&(ROW_GROUP_ROWS..n).collect::<Vec<_>>());
+            self.emit(&head)?;
+        }
+        Ok(())
+    }
+
+    /// Writes what is buffered and the footer, and moves the file into
+    /// place; returns the number of rows. A table that received no rows is
+    /// written with `empty`'s columns.
+    pub fn finish(mut self, empty: &Table) -> Result<usize, FrameError> {
+        let rest = std::mem::take(&mut self.buf);
+        if rest.height() > 0 || self.writer.is_none() {
+            let t = if rest.names.is_empty() {
+                empty.clone()
+            } else {
+                rest
+            };
+            self.emit(&t)?;
+        }
+        let w = self.writer.take().expect("emitted above");
+        w.finish().map_err(|e| self.polars_err(e))?;
+        drop(w);
+        std::fs::rename(&self.tmp, &self.path).map_err(|source| FrameError::Io {
+            file: self.path.clone(),
+            source,
+        })?;
+        Ok(self.rows)
+    }
+}
+
+impl Drop for TableWriter {
+    fn drop(&mut self) {
+        // An unfinished file (an error on the way) leaves no temporary behind.
+        if self.writer.is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
     }
 }
 

@@ -193,10 +193,13 @@ pub fn draw(dir: &Path) -> Result<Report, ReportError> {
     }
 }
 
-/// Draws a run folder's charts (1-6 of issue 3) and its index page.
+/// Draws a run folder's charts (1-6 of issue 3, and simulated against
+/// measured when `broadside validate` left a `validation.parquet`) and its
+/// index page.
 pub fn draw_run(dir: &Path) -> Result<Report, ReportError> {
     let mut r = Report::new(dir, FolderKind::Run);
     run::draw(&mut r)?;
+    study::draw_validation(&mut r)?;
     html::write_index(&r)?;
     Ok(r)
 }

@@ -815,7 +815,7 @@ fn scatter(df: &DataFrame, ok: &[bool], failed: usize, name: &str) -> Figure {
 }
 
 /// Simulated against measured per channel, with r (validation.parquet, validation.json).
-fn draw_validation(r: &mut Report) -> Result<(), ReportError> {
+pub(crate) fn draw_validation(r: &mut Report) -> Result<(), ReportError> {
     let path = r.dir.join("validation.parquet");
     if !path.exists() {
         return Ok(());

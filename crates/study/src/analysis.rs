@@ -23,6 +23,25 @@ pub struct Ranked {
     pub sample: usize,
 }
 
+/// The columns of the runs table that [`rank`], [`sensitivity`] and
+/// [`write_outputs`] read: the ids, the status, the factors, the objective,
+/// the constraints' quantities and the sensitivity outputs. A study keeps
+/// only these in memory (about 16 bytes per value), the rest stays on disk.
+pub fn analysis_columns(study: &Study) -> Vec<String> {
+    let mut v: Vec<String> = ["sample_id", "layout_id", "status", "depth_reached"]
+        .into_iter()
+        .map(String::from)
+        .collect();
+    v.extend(study.columns.iter().map(|c| c.key.clone()));
+    v.push(study.file.objective.output.clone());
+    v.push("peak_station_intrusion_m".into());
+    v.push("peak_contact_force_n".into());
+    v.extend(study.file.sensitivity.outputs.iter().cloned());
+    v.sort();
+    v.dedup();
+    v
+}
+
 fn col(runs: &Table, name: &str) -> Vec<f64> {
     runs.f64s(name)
         .unwrap_or_else(|| vec![f64::NAN; runs.height()])

@@ -71,7 +71,9 @@ mod runner;
 mod sensitivity;
 mod simplex;
 
-pub use analysis::{Ranked, SensRow, rank, ranking_table, sensitivity_table, write_outputs};
+pub use analysis::{
+    Ranked, SensRow, analysis_columns, rank, ranking_table, sensitivity_table, write_outputs,
+};
 pub use error::RunError;
 pub use file::{
     Bound, ColumnRole, ConstraintsSpec, CostSpec, CostTerm, CrossSpec, DesignKind, FactorColumn,

@@ -6,7 +6,9 @@
 //! ```text
 //! manifest.json                    the study's hash, file text and size (refuses a changed study)
 //! design.parquet                   every sample's factor values (written first)
-//! chunks/part-00000.parquet ...    finished runs, every `chunk_size` runs, written atomically
+//! chunks/part-0000000000.parquet   finished runs, one file per block of `chunk_size`
+//!                                  consecutive samples (named by its first sample id),
+//!                                  written atomically
 //! shards/K-of-N/chunks/...         the same, for shard K of N (`--shard K/N`)
 //! shards/shard-K-of-N.parquet      a finished shard's runs (a rerun skips it)
 //! runs.parquet, ranking.parquet, ranking.csv, sensitivity.parquet, study.json
@@ -70,7 +72,9 @@ pub struct RunReport {
     /// Runs per second of this call.
     pub throughput: f64,
     pub threads: usize,
-    /// The finished runs of the whole study (or shard), sorted by sample id.
+    /// The columns of the finished runs (sorted by sample id) that the
+    /// ranking and the sensitivity analysis read ([`crate::analysis_columns`]);
+    /// every column is in the runs file on disk.
     #[serde(skip)]
     pub runs: Option<Table>,
 }
@@ -165,15 +169,71 @@ fn chunk_files(dir: &Path) -> Result<Vec<PathBuf>, RunError> {
     Ok(v)
 }
 
-/// All rows of the chunk files, sorted by sample id, duplicates dropped.
-fn read_chunks(files: &[PathBuf]) -> Result<Table, RunError> {
-    let mut all = Table::new();
-    for f in files {
-        all.append(&Table::read_parquet(f)?)?;
-    }
-    Ok(sorted_unique(&all))
+/// The first sample id of a chunk file, from its name (`part-ID.parquet`).
+fn chunk_first_id(p: &Path) -> Option<u64> {
+    p.file_stem()?.to_str()?.strip_prefix("part-")?.parse().ok()
 }
 
+/// Streams tables of rows sorted by sample id into one Parquet file, and
+/// keeps the analysis columns of every row: memory holds one input table,
+/// one row group and the analysis columns, whatever the number of rows.
+struct SortedSink {
+    writer: broadside_frames::study::TableWriter,
+    keep: Vec<String>,
+    kept: Table,
+    template: Option<Table>,
+    last_id: Option<u64>,
+}
+
+impl SortedSink {
+    fn new(path: &Path, keep: Vec<String>) -> Self {
+        SortedSink {
+            writer: broadside_frames::study::TableWriter::create(path),
+            keep,
+            kept: Table::new(),
+            template: None,
+            last_id: None,
+        }
+    }
+
+    /// Adds a table sorted by sample id; rows at or below the last id
+    /// written are dropped (a duplicate). Returns false (adding nothing)
+    /// when the table starts below the last id, i.e. the inputs interleave.
+    fn push(&mut self, t: &Table) -> Result<bool, RunError> {
+        let ids = t.u64s("sample_id").unwrap_or_default();
+        if let (Some(last), Some(&first)) = (self.last_id, ids.first())
+            && first < last
+        {
+            return Ok(false);
+        }
+        let rows: Vec<usize> = (0..ids.len())
+            .filter(|&i| self.last_id.is_none_or(|l| ids[i] > l) && (i == 0 || ids[i] > ids[i - 1]))
+            .collect();
+        let t = if rows.len() == ids.len() {
+            t.clone()
+        } else {
+            t.take(&rows)
+        };
+        if self.template.is_none() {
+            self.template = Some(t.empty_like());
+        }
+        self.writer.write(&t)?;
+        self.kept.append(&t.select(&self.keep))?;
+        if let Some(&l) = ids.last() {
+            self.last_id = Some(self.last_id.map_or(l, |x| x.max(l)));
+        }
+        Ok(true)
+    }
+
+    /// Finishes the file; returns its row count and the kept columns.
+    fn finish(self, empty: &Table) -> Result<(usize, Table), RunError> {
+        let template = self.template.unwrap_or_else(|| empty.clone());
+        let n = self.writer.finish(&template)?;
+        Ok((n, self.kept))
+    }
+}
+
+/// The rows sorted by sample id, duplicates dropped.
 fn sorted_unique(t: &Table) -> Table {
     let Some(ids) = t.u64s("sample_id") else {
         return t.clone();
@@ -182,6 +242,32 @@ fn sorted_unique(t: &Table) -> Table {
     idx.sort_by_key(|&i| (ids[i], i));
     idx.dedup_by_key(|i| ids[*i]);
     t.take(&idx)
+}
+
+/// Writes the rows of `files` (each sorted by sample id) to `path` in
+/// sample order, one file in memory at a time when their id ranges follow
+/// each other (the runner's chunks and a study's shards do); otherwise
+/// (files from runs with different block layouts) by a sort in memory.
+fn write_sorted(
+    files: &[PathBuf],
+    path: &Path,
+    keep: Vec<String>,
+    empty: &Table,
+) -> Result<(usize, Table), RunError> {
+    let mut sink = SortedSink::new(path, keep.clone());
+    for f in files {
+        if !sink.push(&Table::read_parquet(f)?)? {
+            drop(sink);
+            let mut all = Table::new();
+            for f in files {
+                all.append(&Table::read_parquet(f)?)?;
+            }
+            let mut sink = SortedSink::new(path, keep);
+            sink.push(&sorted_unique(&all))?;
+            return sink.finish(empty);
+        }
+    }
+    sink.finish(empty)
 }
 
 fn check_manifest(
@@ -303,7 +389,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         && f.exists()
     {
         report.skipped = range.len();
-        report.runs = Some(Table::read_parquet(f)?);
+        report.runs = Some(Table::read_parquet(f)?.select(&crate::analysis_columns(study)));
         report.wall_s = t0.elapsed().as_secs_f64();
         return Ok(report);
     }
@@ -317,17 +403,6 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         }
         s
     };
-    let mut next_part = files
-        .iter()
-        .filter_map(|p| {
-            p.file_stem()?
-                .to_str()?
-                .strip_prefix("part-")?
-                .parse::<usize>()
-                .ok()
-        })
-        .max()
-        .map_or(0, |k| k + 1);
     let pending: Vec<usize> = range
         .clone()
         .filter(|&i| !done.contains(&(i as u64)))
@@ -352,34 +427,34 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     let delay = cfg.delay_ms;
     let mut first_error: Option<RunError> = None;
     let t_run = Instant::now();
+    // The pending samples run in blocks of `chunk` consecutive ids: the
+    // threads share a block, and a block's runs go to one chunk file (named
+    // by its first id) once all are in. So the chunks hold consecutive id
+    // ranges and the final table streams from them in order; a killed study
+    // loses at most one block (the chunk is written atomically). The last
+    // runs of a block wait for its slowest, a fraction of a run per thread
+    // per block.
+    let blocks: Vec<&[usize]> = pending.chunks(chunk).collect();
     std::thread::scope(|s| {
-        let pending = &pending;
+        let blocks = &blocks;
         s.spawn(move || {
             pool.install(|| {
-                pending
-                    .par_iter()
-                    .with_max_len(1)
-                    .for_each_with(tx, |tx, &i| {
-                        if delay > 0 {
-                            std::thread::sleep(Duration::from_millis(delay));
-                        }
-                        let r = run_sample(study, i);
-                        let _ = tx.send((i, r));
-                    });
+                for block in blocks {
+                    block
+                        .par_iter()
+                        .with_max_len(1)
+                        .for_each_with(tx.clone(), |tx, &i| {
+                            if delay > 0 {
+                                std::thread::sleep(Duration::from_millis(delay));
+                            }
+                            let r = run_sample(study, i);
+                            let _ = tx.send((i, r));
+                        });
+                }
             })
         });
+        let mut block = 0;
         let mut buffer: Vec<(usize, Result<Metrics, String>)> = Vec::with_capacity(chunk);
-        let flush = |buffer: &mut Vec<(usize, Result<Metrics, String>)>,
-                     next_part: &mut usize|
-         -> Result<(), RunError> {
-            if buffer.is_empty() {
-                return Ok(());
-            }
-            let t = runs_table(study, std::mem::take(buffer))?;
-            t.write_parquet(&chunk_dir.join(format!("part-{:05}.parquet", *next_part)))?;
-            *next_part += 1;
-            Ok(())
-        };
         for (i, r) in rx {
             let failed = r.is_err();
             report.ran += 1;
@@ -389,16 +464,16 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
                 continue;
             }
             buffer.push((i, r));
-            if buffer.len() >= chunk
-                && let Err(e) = flush(&mut buffer, &mut next_part)
-            {
-                first_error = Some(e);
+            if buffer.len() == blocks[block].len() {
+                let first = blocks[block][0];
+                block += 1;
+                let path = chunk_dir.join(format!("part-{first:010}.parquet"));
+                if let Err(e) = runs_table(study, std::mem::take(&mut buffer))
+                    .and_then(|t| Ok(t.write_parquet(&path)?))
+                {
+                    first_error = Some(e);
+                }
             }
-        }
-        if first_error.is_none()
-            && let Err(e) = flush(&mut buffer, &mut next_part)
-        {
-            first_error = Some(e);
         }
     });
     let run_secs = t_run.elapsed().as_secs_f64();
@@ -406,21 +481,17 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     if let Some(e) = first_error {
         return Err(e);
     }
-    let runs = read_chunks(&chunk_files(&chunk_dir)?)?;
-    if runs.height() != range.len() {
+    let mut files = chunk_files(&chunk_dir)?;
+    files.sort_by_key(|p| chunk_first_id(p));
+    let target = shard_file.unwrap_or_else(|| out.join("runs.parquet"));
+    let empty = runs_table(study, Vec::new())?;
+    let (rows, runs) = write_sorted(&files, &target, crate::analysis_columns(study), &empty)?;
+    if rows != range.len() {
+        let _ = std::fs::remove_file(&target);
         return Err(RunError::Refused {
             dir: chunk_dir.clone(),
-            message: format!(
-                "the chunks hold {} runs, expected {}",
-                runs.height(),
-                range.len()
-            ),
+            message: format!("the chunks hold {rows} runs, expected {}", range.len()),
         });
-    }
-    if let Some(f) = &shard_file {
-        runs.write_parquet(f)?;
-    } else {
-        runs.write_parquet(&out.join("runs.parquet"))?;
     }
     report.runs = Some(runs);
     report.wall_s = t0.elapsed().as_secs_f64();
@@ -514,28 +585,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Study, Table), RunError> {
     }
     shards.sort_by_key(|s| s.0);
     shards.dedup_by_key(|s| s.0);
-    let mut all = Table::new();
-    for s in &shards {
-        all.append(&Table::read_parquet(&s.2)?)?;
-    }
-    let runs = sorted_unique(&all);
-    if runs.height() != study.n_samples {
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let files: Vec<PathBuf> = shards.iter().map(|s| s.2.clone()).collect();
+    let target = out.join("runs.parquet");
+    let empty = runs_table(&study, Vec::new())?;
+    let (rows, runs) = write_sorted(&files, &target, crate::analysis_columns(&study), &empty)?;
+    if rows != study.n_samples {
+        let _ = std::fs::remove_file(&target);
         return Err(RunError::Refused {
             dir: first.clone(),
-            message: format!(
-                "the shards hold {} runs, expected {}",
-                runs.height(),
-                study.n_samples
-            ),
+            message: format!("the shards hold {rows} runs, expected {}", study.n_samples),
         });
     }
-    std::fs::create_dir_all(out).map_err(io(out))?;
     if out != first.as_path() {
         std::fs::copy(&mpath, out.join("manifest.json")).map_err(io(out))?;
     }
     let ids: Vec<usize> = (0..study.n_samples).collect();
     design_table(&study, &ids).write_parquet(&out.join("design.parquet"))?;
-    runs.write_parquet(&out.join("runs.parquet"))?;
     Ok((study, runs))
 }
 
