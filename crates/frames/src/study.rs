@@ -244,7 +244,7 @@ impl Table {
 
 /// Rows per row group of a [`TableWriter`]: fixed, so that a file's bytes
 /// depend on its rows only, not on how they were handed over.
-pub const ROW_GROUP_ROWS: usize = 2048;
+pub const ROW_GROUP_ROWS: usize = 500;
 
 /// Writes a table to Parquet a batch at a time, so that a table larger than
 /// memory can be written: rows are buffered and written in row groups of
