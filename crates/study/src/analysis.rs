@@ -23,7 +23,7 @@ pub struct Ranked {
     pub sample: usize,
 }
 
-/// The columns of the runs table that [`rank`], [`sensitivity`] and
+/// The columns of the runs table that [`rank`], the sensitivity analysis and
 /// [`write_outputs`] read: the ids, the status, the factors, the objective,
 /// the constraints' quantities and the sensitivity outputs. A study keeps
 /// only these in memory (about 16 bytes per value), the rest stays on disk.
