@@ -37,6 +37,15 @@ impl Values {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+    fn reserve(&mut self, additional: usize) {
+        match self {
+            Values::U64(v) => v.reserve_exact(additional),
+            Values::U32(v) => v.reserve_exact(additional),
+            Values::F64(v) => v.reserve_exact(additional),
+            Values::Bool(v) => v.reserve_exact(additional),
+            Values::Str(v) => v.reserve_exact(additional),
+        }
+    }
     fn empty_like(&self) -> Values {
         match self {
             Values::U64(_) => Values::U64(Vec::new()),
@@ -133,6 +142,12 @@ impl Table {
             names: self.names.clone(),
             columns: self.columns.iter().map(|c| c.take(idx)).collect(),
         }
+    }
+
+    /// Room for `additional` more rows in every column (no reallocation
+    /// while they are appended).
+    pub fn reserve(&mut self, additional: usize) {
+        self.columns.iter_mut().for_each(|c| c.reserve(additional));
     }
 
     /// An empty table with the same columns.

@@ -183,16 +183,18 @@ struct SortedSink {
     kept: Table,
     template: Option<Table>,
     last_id: Option<u64>,
+    expected_rows: usize,
 }
 
 impl SortedSink {
-    fn new(path: &Path, keep: Vec<String>) -> Self {
+    fn new(path: &Path, keep: Vec<String>, expected_rows: usize) -> Self {
         SortedSink {
             writer: broadside_frames::study::TableWriter::create(path),
             keep,
             kept: Table::new(),
             template: None,
             last_id: None,
+            expected_rows,
         }
     }
 
@@ -218,7 +220,13 @@ impl SortedSink {
             self.template = Some(t.empty_like());
         }
         self.writer.write(&t)?;
+        let first = self.kept.names.is_empty();
         self.kept.append(&t.select(&self.keep))?;
+        if first {
+            // The kept columns end up with one row per expected run.
+            self.kept
+                .reserve(self.expected_rows.saturating_sub(self.kept.height()));
+        }
         if let Some(&l) = ids.last() {
             self.last_id = Some(self.last_id.map_or(l, |x| x.max(l)));
         }
@@ -253,8 +261,9 @@ fn write_sorted(
     path: &Path,
     keep: Vec<String>,
     empty: &Table,
+    expected_rows: usize,
 ) -> Result<(usize, Table), RunError> {
-    let mut sink = SortedSink::new(path, keep.clone());
+    let mut sink = SortedSink::new(path, keep.clone(), expected_rows);
     for f in files {
         if !sink.push(&Table::read_parquet(f)?)? {
             drop(sink);
@@ -262,7 +271,7 @@ fn write_sorted(
             for f in files {
                 all.append(&Table::read_parquet(f)?)?;
             }
-            let mut sink = SortedSink::new(path, keep);
+            let mut sink = SortedSink::new(path, keep, expected_rows);
             sink.push(&sorted_unique(&all))?;
             return sink.finish(empty);
         }
@@ -485,7 +494,13 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     files.sort_by_key(|p| chunk_first_id(p));
     let target = shard_file.unwrap_or_else(|| out.join("runs.parquet"));
     let empty = runs_table(study, Vec::new())?;
-    let (rows, runs) = write_sorted(&files, &target, crate::analysis_columns(study), &empty)?;
+    let (rows, runs) = write_sorted(
+        &files,
+        &target,
+        crate::analysis_columns(study),
+        &empty,
+        range.len(),
+    )?;
     if rows != range.len() {
         let _ = std::fs::remove_file(&target);
         return Err(RunError::Refused {
@@ -589,7 +604,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Study, Table), RunError> {
     let files: Vec<PathBuf> = shards.iter().map(|s| s.2.clone()).collect();
     let target = out.join("runs.parquet");
     let empty = runs_table(&study, Vec::new())?;
-    let (rows, runs) = write_sorted(&files, &target, crate::analysis_columns(&study), &empty)?;
+    let (rows, runs) = write_sorted(
+        &files,
+        &target,
+        crate::analysis_columns(&study),
+        &empty,
+        study.n_samples,
+    )?;
     if rows != study.n_samples {
         let _ = std::fs::remove_file(&target);
         return Err(RunError::Refused {

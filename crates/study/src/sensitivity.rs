@@ -238,13 +238,17 @@ pub fn correlation_sensitivity(
         .map(|b| {
             let mut rng = Rng::stream(bootstrap.seed, b as u64);
             let pick: Vec<usize> = (0..used).map(|_| rng.below(used)).collect();
-            let resampled: Vec<Vec<f64>> = cols
+            let mut resampled: Vec<Vec<f64>> = cols
                 .iter()
                 .map(|c| pick.iter().map(|&i| c[i]).collect())
                 .collect();
+            drop(pick);
             let src = regression(&resampled).map_or(vec![f64::NAN; d], |r| r.src);
-            let ranked: Vec<Vec<f64>> = resampled.iter().map(|c| ranks(c)).collect();
-            let prcc = regression(&ranked).map_or(vec![f64::NAN; d], |r| r.partial);
+            // Ranked in place, a column at a time (one copy of the resample).
+            for c in resampled.iter_mut() {
+                *c = ranks(c);
+            }
+            let prcc = regression(&resampled).map_or(vec![f64::NAN; d], |r| r.partial);
             (prcc, src)
         })
         .collect();
@@ -282,17 +286,18 @@ fn regression(cols: &[Vec<f64>]) -> Result<Regression, StudyError> {
     let m = cols.len();
     let d = m - 1;
     let n = cols[0].len() as f64;
-    let centred: Vec<Vec<f64>> = cols
-        .iter()
-        .map(|c| {
-            let mean = c.iter().sum::<f64>() / n;
-            c.iter().map(|v| v - mean).collect()
-        })
-        .collect();
-    let norms: Vec<f64> = centred
-        .iter()
-        .map(|c| c.iter().map(|v| v * v).sum::<f64>().sqrt())
-        .collect();
+    // Centred on the fly (no copy of the columns: the bootstrap runs this
+    // on every resample, and memory should not grow with it).
+    let means: Vec<f64> = cols.iter().map(|c| c.iter().sum::<f64>() / n).collect();
+    let dot = |a: usize, b: usize| -> f64 {
+        let (ma, mb) = (means[a], means[b]);
+        cols[a]
+            .iter()
+            .zip(&cols[b])
+            .map(|(u, v)| (u - ma) * (v - mb))
+            .sum()
+    };
+    let norms: Vec<f64> = (0..m).map(|j| dot(j, j).sqrt()).collect();
     for (j, &s) in norms.iter().enumerate() {
         if s <= 0.0 {
             return Err(if j < d {
@@ -302,10 +307,7 @@ fn regression(cols: &[Vec<f64>]) -> Result<Regression, StudyError> {
             });
         }
     }
-    let corr = |a: usize, b: usize| -> f64 {
-        let dot: f64 = centred[a].iter().zip(&centred[b]).map(|(u, v)| u * v).sum();
-        dot / (norms[a] * norms[b])
-    };
+    let corr = |a: usize, b: usize| -> f64 { dot(a, b) / (norms[a] * norms[b]) };
     let mut cxx = vec![0.0; d * d];
     for a in 0..d {
         cxx[a * d + a] = 1.0;
