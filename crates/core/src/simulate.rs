@@ -440,22 +440,15 @@ fn dense(r: &[Vec<f64>; 5], th: f64, out: &mut [f64]) {
 /// peak, and a cut 1e-10 s off commits it off by `share'' dt^2 / 2`, ~1e-18 m^2).
 const ROOT_TOL_S: f64 = 1e-10;
 
-/// Root of `f` between t0 (f0) and t1 (f1) of opposite signs, to `tol` [s],
+/// Root of `f` between t0 (f0) and t1 (f1) of opposite signs, to [`ROOT_TOL_S`],
 /// by Brent's method (secant and inverse quadratic steps, bisection when
 /// they stall, and never a step below the tolerance, so a good estimate is
 /// bracketed tightly at once). `guess` (NaN for none) is tried first. The
 /// time returned lies on t1's side of the crossing (or on it): an action
 /// taken at the event (the door engaging) finds the crossing already made,
 /// and no discontinuity is left inside the next step.
-fn root(
-    mut f: impl FnMut(f64) -> f64,
-    t0: f64,
-    f0: f64,
-    t1: f64,
-    f1: f64,
-    guess: f64,
-    tol: f64,
-) -> f64 {
+fn root(mut f: impl FnMut(f64) -> f64, t0: f64, f0: f64, t1: f64, f1: f64, guess: f64) -> f64 {
+    let tol = ROOT_TOL_S;
     let end_positive = f1 > 0.0;
     let (mut a, mut fa, mut b, mut fb) = (t0, f0, t1, f1);
     if guess > t0.min(t1) && guess < t0.max(t1) {
@@ -851,7 +844,6 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                     t1,
                     d.gap,
                     f64::NAN,
-                    ROOT_TOL_S,
                 );
                 cut = Some((tc, 0));
             }
@@ -867,7 +859,6 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                     t1,
                     closing1,
                     f64::NAN,
-                    ROOT_TOL_S,
                 );
                 if cut.is_none_or(|(c, _)| tc < c) {
                     cut = Some((tc, 1));
@@ -921,7 +912,6 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                     end.0,
                     f_end,
                     guess,
-                    ROOT_TOL_S,
                 );
                 first = Some(tc);
                 end = (tc, Some(e));
@@ -970,7 +960,6 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                     t1,
                     d.delta - thr,
                     f64::NAN,
-                    ROOT_TOL_S,
                 );
                 metrics.time_to_200mm_s = Some(tc - t_first);
             }
@@ -985,7 +974,6 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                         t1,
                         c1 - thr,
                         f64::NAN,
-                        ROOT_TOL_S,
                     );
                     metrics.zones[j].time_to_200mm_s = Some(tc - t_first);
                 }
@@ -1096,7 +1084,6 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         prev.t0 = t0;
         prev.h = h;
         std::mem::swap(&mut prev.r, &mut w.r);
-        let d = &w.d;
         // Memory and event actions.
         if switched {
             dynamics::commit_peaks(m, d, &mut mem);

@@ -175,8 +175,8 @@ fn chunk_first_id(p: &Path) -> Option<u64> {
 }
 
 /// Streams tables of rows sorted by sample id into one Parquet file, and
-/// keeps the analysis columns of every row: memory holds one input table,
-/// one row group and the analysis columns, whatever the number of rows.
+/// keeps the analysis columns of every row: besides those (a few columns
+/// per row), memory holds one input table and one row group.
 struct SortedSink {
     writer: broadside_frames::study::TableWriter,
     keep: Vec<String>,
