@@ -1231,3 +1231,109 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
     metrics.rhs_evaluations = w.evals + w.probe.evals;
     Ok(RunOutput { metrics, history })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn root_finds_a_crossing_on_the_end_side_within_the_tolerance() {
+        // sin(t) - 0.5 crosses at pi/6, from below to above.
+        let exact = std::f64::consts::FRAC_PI_6;
+        let f = |t: f64| t.sin() - 0.5;
+        for guess in [f64::NAN, 0.52, 0.9] {
+            let mut calls = 0;
+            let t = root(
+                |t| {
+                    calls += 1;
+                    f(t)
+                },
+                0.0,
+                f(0.0),
+                1.0,
+                f(1.0),
+                guess,
+            );
+            assert!(
+                (t - exact).abs() <= ROOT_TOL_S,
+                "guess {guess}: {t} vs {exact}"
+            );
+            assert!(f(t) >= 0.0, "on the end's side of the crossing");
+            assert!(calls < 20, "guess {guess}: {calls} evaluations");
+        }
+        // A guess within 1e-6 of the root: the bracket closes in a few calls.
+        let mut calls = 0;
+        root(
+            |t| {
+                calls += 1;
+                f(t)
+            },
+            0.0,
+            f(0.0),
+            1.0,
+            f(1.0),
+            exact + 1e-6,
+        );
+        assert!(calls <= 5, "{calls} evaluations from a close guess");
+        // Falling the other way: the time returned has the end's (negative) sign.
+        let g = |t: f64| 0.5 - t.sin();
+        let t = root(g, 0.0, g(0.0), 1.0, g(1.0), f64::NAN);
+        assert!((t - exact).abs() <= ROOT_TOL_S && g(t) <= 0.0);
+    }
+
+    #[test]
+    fn hermite_peak_is_exact_for_a_cubic() {
+        // q(t) = 1 + 3 t - t^3 on [0, 2]: q'(t) = 3 - 3 t^2, peak q(1) = 3.
+        let q = |t: f64| 1.0 + 3.0 * t - t.powi(3);
+        let dq = |t: f64| 3.0 - 3.0 * t * t;
+        let (s, v) = hermite_peak(q(0.0), dq(0.0), q(2.0), dq(2.0), 2.0).unwrap();
+        assert!(
+            (s - 0.5).abs() < 1e-14 && (v - 3.0).abs() < 1e-14,
+            "{s} {v}"
+        );
+        // A peak at the step's end (rate exactly 0 there).
+        let (s, v) = hermite_peak(q(0.0), dq(0.0), q(1.0), dq(1.0), 1.0).unwrap();
+        assert!(
+            (s - 1.0).abs() < 1e-12 && (v - 3.0).abs() < 1e-12,
+            "{s} {v}"
+        );
+    }
+
+    #[test]
+    fn rate_peak_does_not_depend_on_where_the_samples_fall() {
+        // A smooth peak sampled on two different grids gives the same maximum.
+        let q = |t: f64| (3.0 * t).sin();
+        let dq = |t: f64| 3.0 * (3.0 * t).cos();
+        let exact = (std::f64::consts::FRAC_PI_2 / 3.0, 1.0);
+        for h in [0.07, 0.0531] {
+            let mut p = RatePeak::new(0.0, q(0.0), dq(0.0));
+            let mut sampled: f64 = q(0.0);
+            let mut t = 0.0;
+            while t < 1.0 {
+                t += h;
+                p.push(t, q(t), dq(t));
+                sampled = sampled.max(q(t));
+            }
+            // Fourth order in the step (0.21 rad of the sine here): 5e-6,
+            // where the best sample is off by up to 1e-3.
+            assert!((p.best.1 - exact.1).abs() < 1e-5, "h {h}: {:?}", p.best);
+            assert!((p.best.0 - exact.0).abs() < 1e-3, "h {h}: {:?}", p.best);
+            assert!(
+                exact.1 - sampled > 10.0 * (exact.1 - p.best.1).abs(),
+                "h {h}"
+            );
+        }
+    }
+
+    #[test]
+    fn brent_max_finds_a_kinked_maximum() {
+        // An asymmetric peak with a kink at 0.3 (the shape of a force whose
+        // springs start unloading there).
+        let f = |t: f64| if t < 0.3 { t } else { 0.3 - 4.0 * (t - 0.3) };
+        let (t, v) = brent_max(f, 0.0, 1.0, 0.2, f(0.2), 1e-10);
+        assert!((t - 0.3).abs() < 1e-8 && (v - 0.3).abs() < 1e-8, "{t} {v}");
+        let g = |t: f64| -(t - 0.123_456).powi(2);
+        let (t, _) = brent_max(g, 0.0, 1.0, 0.5, g(0.5), 1e-10);
+        assert!((t - 0.123_456).abs() < 1e-8, "{t}");
+    }
+}

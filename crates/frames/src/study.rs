@@ -581,6 +581,59 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    fn rows(lo: u64, hi: u64) -> Table {
+        let mut t = Table::new();
+        t.push("sample_id", Values::U64((lo..hi).map(Some).collect()));
+        t.push(
+            "x_m",
+            Values::F64((lo..hi).map(|i| Some(i as f64 * 0.25)).collect()),
+        );
+        t.push(
+            "status",
+            Values::Str((lo..hi).map(|i| format!("ok{i}")).collect()),
+        );
+        t
+    }
+
+    #[test]
+    fn table_writer_bytes_depend_on_the_rows_not_the_batches() {
+        let dir =
+            std::env::temp_dir().join(format!("broadside-frames-writer-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let n = 2 * ROW_GROUP_ROWS as u64 + 37;
+        let write = |name: &str, cuts: &[u64]| {
+            let p = dir.join(name);
+            let mut w = TableWriter::create(&p);
+            let mut lo = 0;
+            for &hi in cuts.iter().chain([n].iter()) {
+                w.write(&rows(lo, hi)).unwrap();
+                lo = hi;
+            }
+            assert_eq!(w.finish(&rows(0, 0)).unwrap(), n as usize);
+            std::fs::read(&p).unwrap()
+        };
+        let one = write("one.parquet", &[]);
+        let many = write("many.parquet", &[1, 7, 499, 500, 501, 999, 1000, 1030]);
+        assert_eq!(one, many, "same rows, other batches: same file");
+        let back = Table::read_parquet(&dir.join("many.parquet")).unwrap();
+        assert_eq!(back, rows(0, n));
+        // No rows: the template's columns, and nothing left behind.
+        let p = dir.join("empty.parquet");
+        assert_eq!(TableWriter::create(&p).finish(&rows(0, 0)).unwrap(), 0);
+        assert_eq!(Table::read_parquet(&p).unwrap().names, rows(0, 0).names);
+        // An unfinished writer leaves no temporary file.
+        let mut w = TableWriter::create(&dir.join("dropped.parquet"));
+        w.write(&rows(0, n)).unwrap();
+        drop(w);
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .filter(|f| f.starts_with("dropped"))
+            .collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn metric_schema_names_the_zone_columns() {
         let c = metric_columns(7);

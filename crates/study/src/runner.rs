@@ -701,3 +701,63 @@ impl Reporter {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows(ids: &[u64]) -> Table {
+        let mut t = Table::new();
+        t.push(
+            "sample_id",
+            Values::U64(ids.iter().map(|&i| Some(i)).collect()),
+        );
+        t.push(
+            "x_m",
+            Values::F64(ids.iter().map(|&i| Some(i as f64 / 8.0)).collect()),
+        );
+        t.push(
+            "extra",
+            Values::Str(ids.iter().map(|i| format!("r{i}")).collect()),
+        );
+        t
+    }
+
+    #[test]
+    fn chunks_stream_in_order_and_interleaved_ones_are_sorted() {
+        let dir =
+            std::env::temp_dir().join(format!("broadside-runner-sink-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = |name: &str, ids: &[u64]| {
+            let p = dir.join(name);
+            rows(ids).write_parquet(&p).unwrap();
+            p
+        };
+        let keep = vec!["sample_id".to_string(), "x_m".to_string()];
+        let empty = rows(&[]);
+        let all: Vec<u64> = (0..9).collect();
+        // Consecutive ranges (the runner's blocks), one with a duplicate row.
+        let ordered = [
+            file("a.parquet", &[0, 1, 2]),
+            file("b.parquet", &[2, 3, 4, 5]),
+            file("c.parquet", &[6, 7, 8]),
+        ];
+        let out = dir.join("ordered.parquet");
+        let (n, kept) = write_sorted(&ordered, &out, keep.clone(), &empty, 9).unwrap();
+        assert_eq!(n, 9);
+        assert_eq!(Table::read_parquet(&out).unwrap(), rows(&all));
+        assert_eq!(kept, rows(&all).select(&keep));
+        // Interleaved ranges (chunks of another block layout): sorted in memory.
+        let interleaved = [
+            file("d.parquet", &[0, 4, 8]),
+            file("e.parquet", &[1, 2, 3]),
+            file("f.parquet", &[5, 6, 7, 8]),
+        ];
+        let out2 = dir.join("interleaved.parquet");
+        let (n, kept) = write_sorted(&interleaved, &out2, keep.clone(), &empty, 9).unwrap();
+        assert_eq!(n, 9);
+        assert_eq!(Table::read_parquet(&out2).unwrap(), rows(&all));
+        assert_eq!(kept.u64s("sample_id").unwrap(), all);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
