@@ -1241,7 +1241,8 @@ mod tests {
         // sin(t) - 0.5 crosses at pi/6, from below to above.
         let exact = std::f64::consts::FRAC_PI_6;
         let f = |t: f64| t.sin() - 0.5;
-        for guess in [f64::NAN, 0.52, 0.9] {
+        // The root from `guess` and the number of evaluations it took.
+        let counted = |guess: f64| {
             let mut calls = 0;
             let t = root(
                 |t| {
@@ -1254,6 +1255,10 @@ mod tests {
                 f(1.0),
                 guess,
             );
+            (t, calls)
+        };
+        for guess in [f64::NAN, 0.52, 0.9] {
+            let (t, calls) = counted(guess);
             assert!(
                 (t - exact).abs() <= ROOT_TOL_S,
                 "guess {guess}: {t} vs {exact}"
@@ -1262,18 +1267,7 @@ mod tests {
             assert!(calls < 20, "guess {guess}: {calls} evaluations");
         }
         // A guess within 1e-6 of the root: the bracket closes in a few calls.
-        let mut calls = 0;
-        root(
-            |t| {
-                calls += 1;
-                f(t)
-            },
-            0.0,
-            f(0.0),
-            1.0,
-            f(1.0),
-            exact + 1e-6,
-        );
+        let (_, calls) = counted(exact + 1e-6);
         assert!(calls <= 5, "{calls} evaluations from a close guess");
         // Falling the other way: the time returned has the end's (negative) sign.
         let g = |t: f64| 0.5 - t.sin();
