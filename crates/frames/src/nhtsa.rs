@@ -190,6 +190,22 @@ pub fn parts_10146(engine_kg: f64) -> Vec<LumpedPart> {
     ]
 }
 
+/// The crush history of one part, from its own X accelerometers `channels`
+/// (otherwise as `options` say).
+fn part_history(
+    record: &TestRecord,
+    options: &BarrierOptions,
+    channels: &[u32],
+) -> Result<CrushHistory, broadside_nhtsa::NhtsaError> {
+    crush_history(
+        record,
+        &BarrierOptions {
+            accel_channels: Some(channels.to_vec()),
+            ..options.clone()
+        },
+    )
+}
+
 /// The barrier-force work over a mass-weighted crush: the compartment
 /// (the default structural accelerometers) plus `parts` each integrated
 /// from its own accelerometer, weighted by mass. The work-energy identity
@@ -210,11 +226,7 @@ pub fn lumped_crush(
     let mut histories: Vec<(f64, CrushHistory)> = Vec::new();
     let mut rest = m;
     for p in parts {
-        let o = BarrierOptions {
-            accel_channels: Some(p.channels.clone()),
-            ..options.clone()
-        };
-        histories.push((p.mass_kg / m, crush_history(record, &o)?));
+        histories.push((p.mass_kg / m, part_history(record, options, &p.channels)?));
         rest -= p.mass_kg;
     }
     let n = histories
@@ -282,19 +294,10 @@ pub fn fit_part_mass(
 ) -> Result<(f64, f64), broadside_nhtsa::NhtsaError> {
     let m = analysis.mass_kg;
     let comp = &analysis.crush;
-    let history = |channels: &[u32]| {
-        crush_history(
-            record,
-            &BarrierOptions {
-                accel_channels: Some(channels.to_vec()),
-                ..options.clone()
-            },
-        )
-    };
-    let part = history(part_channels)?;
+    let part = part_history(record, options, part_channels)?;
     let fixed_h: Vec<(f64, CrushHistory)> = fixed
         .iter()
-        .map(|f| history(&f.channels).map(|h| (f.mass_kg, h)))
+        .map(|f| part_history(record, options, &f.channels).map(|h| (f.mass_kg, h)))
         .collect::<Result<_, _>>()?;
     let n = fixed_h
         .iter()
