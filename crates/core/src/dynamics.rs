@@ -1,10 +1,10 @@
 //! The right-hand side: forces on the two cars and their dummies (eq. 1-6),
 //! and everything derived from a state that a run reports.
 
-use crate::geometry::{Vec2, bbox, clip};
+use crate::geometry::{AxisEdge, RigidField, Vec2, axis_edges, bbox, clip, clip_axis};
 use crate::model::{Body, Model};
 use crate::spec::WheelState;
-use broadside_zones::{Hysteresis, Memory, Zone, series_split};
+use broadside_zones::{Hysteresis, Memory, Split, Zone, series_split};
 
 /// Offsets of one car's states: COG x, y [m], yaw [rad], COG vx, vy [m/s],
 /// yaw rate [rad/s], dummy x, y [m], dummy vx, vy [m/s] (all global).
@@ -70,6 +70,9 @@ pub struct Derived {
     pub el_share_rate: Vec<[f64; 2]>,
     pub el_frac: Vec<f64>,
     pub el_depth: Vec<[bool; 2]>,
+    /// Whether `eval` fills `el_depth` (the run reads it at step ends only;
+    /// other evaluations leave it false).
+    pub want_depth: bool,
     /// Per zone of A: deformation area [m^2].
     pub zone_p_a: Vec<f64>,
     /// Per zone of B: deformation area [m^2], its rate [m^2/s], normal force on it [N].
@@ -97,6 +100,8 @@ pub struct Derived {
     polys_a: Vec<[Vec2; 4]>,
     boxes_a: Vec<(Vec2, Vec2)>,
     boxes_b: Vec<(Vec2, Vec2)>,
+    /// B's zones as half-planes when they are axis-aligned in B's frame.
+    edges_b: Vec<Option<[AxisEdge; 4]>>,
 }
 
 impl Derived {
@@ -118,6 +123,7 @@ impl Derived {
             polys_a: vec![[Vec2::ZERO; 4]; na],
             boxes_a: vec![(Vec2::ZERO, Vec2::ZERO); na],
             boxes_b: m.b.zones.iter().map(|z| bbox(&z.corners)).collect(),
+            edges_b: m.b.zones.iter().map(|z| axis_edges(&z.corners)).collect(),
             ..Default::default()
         }
     }
@@ -160,11 +166,6 @@ impl BodyState {
     #[inline]
     pub fn l(&self, v: Vec2) -> Vec2 {
         v.rotate(self.cs.0, -self.cs.1)
-    }
-    /// Velocity of the material point at global position `p`.
-    #[inline]
-    pub fn point_vel(&self, p: Vec2) -> Vec2 {
-        self.vel + (p - self.pos).perp().scale(self.w)
     }
 }
 
@@ -268,6 +269,226 @@ fn tyres(body: &Body, bs: &BodyState, mu: f64) -> (Vec2, f64, f64) {
     (force, moment, power)
 }
 
+/// Where A lies in B's body frame (origin at B's COG), and both bodies'
+/// velocity fields there. The contact geometry is worked in that frame: B's
+/// zones are fixed, axis-aligned rectangles there, so only A's move, B's
+/// bounding boxes are exact, and one rotation takes the resultant back to
+/// the global frame.
+struct Relative {
+    /// A's COG [m] and the cosine and sine of A's yaw relative to B.
+    off: Vec2,
+    rot: (f64, f64),
+    field_a: RigidField,
+    field_b: RigidField,
+}
+
+impl Relative {
+    #[inline]
+    fn new(sa: &BodyState, sb: &BodyState) -> Self {
+        let (ca, sa_) = sa.cs;
+        let (cb, sb_) = sb.cs;
+        let off = sb.l(sa.pos - sb.pos);
+        Relative {
+            off,
+            rot: (ca * cb + sa_ * sb_, sa_ * cb - ca * sb_),
+            field_a: RigidField {
+                v0: sb.l(sa.vel),
+                center: off,
+                w: sa.w,
+            },
+            field_b: RigidField {
+                v0: sb.l(sb.vel),
+                center: Vec2::ZERO,
+                w: sb.w,
+            },
+        }
+    }
+
+    /// A's body-frame corners in B's frame.
+    #[inline]
+    fn place(&self, corners: &[Vec2; 4]) -> [Vec2; 4] {
+        corners.map(|c| self.off + c.rotate(self.rot.0, self.rot.1))
+    }
+}
+
+/// An element's two zones in B's frame: A's polygon and its bounding box,
+/// B's box and edges.
+#[derive(Clone, Copy)]
+struct PairGeom<'a> {
+    poly_a: &'a [Vec2; 4],
+    box_a: (Vec2, Vec2),
+    box_b: (Vec2, Vec2),
+    edges_b: &'a Option<[AxisEdge; 4]>,
+}
+
+/// A loaded contact element, in B's frame.
+struct Contact {
+    split: Split,
+    /// Overlap area [m^2], its centroid [m] and rate [m^2/s], the unit normal
+    /// of the force on A.
+    area: f64,
+    centroid: Vec2,
+    rate: f64,
+    normal: Vec2,
+    /// Whether the overlap reached A's / B's depth (only when asked for).
+    depth: [bool; 2],
+}
+
+/// Element `e`'s contact, from A's zone polygon and box and B's box and
+/// edges in B's frame: `None` when the zones are apart or the overlap lies
+/// inside both springs' permanent sets.
+#[inline(always)]
+fn contact(
+    m: &Model,
+    e: usize,
+    geo: PairGeom,
+    mem: &Memories,
+    rel: &Relative,
+    want_depth: bool,
+) -> Option<Contact> {
+    let el = &m.elements[e];
+    let [ma, mb] = &mem.springs[e];
+    let ((la, ha), (lb, hb)) = (geo.box_a, geo.box_b);
+    // The boxes' overlap bounds the zones' overlap area.
+    let bound = (ha.x.min(hb.x) - la.x.max(lb.x)) * (ha.y.min(hb.y) - la.y.max(lb.y));
+    let apart = ha.x <= lb.x || hb.x <= la.x || ha.y <= lb.y || hb.y <= la.y;
+    // Apart, or too little overlap to leave both springs' permanent sets.
+    if apart || bound <= ma.p_r + mb.p_r {
+        return None;
+    }
+    let zb = &m.b.zones[el.b];
+    let ov = match geo.edges_b {
+        Some(edges) => clip_axis(geo.poly_a, geo.box_a, edges),
+        None => clip(geo.poly_a, &zb.corners),
+    };
+    let mo = ov.moments(&rel.field_a, &rel.field_b);
+    let p = mo.area;
+    if p <= 0.0 || p <= ma.p_r + mb.p_r {
+        return None;
+    }
+    let za = &m.a.zones[el.a];
+    let split = series_split(&za.model, ma, &zb.model, mb, p, mem.hints[e]);
+    if split.force <= 0.0 {
+        return None;
+    }
+    // The normal: the direction in which moving A out of B shrinks the
+    // overlap fastest, minus the sum over A's edges of the overlap of
+    // their outward normals times their length. With two boundary
+    // crossings that sum is the chord D1 D2 turned by 90 degrees (the
+    // paper's assumption 2); unlike the chord it stays continuous when
+    // the overlap gains or loses a pair of crossings. None (one zone
+    // inside the other): B's outward side normal.
+    let g = mo.normal_a;
+    let gl = g.norm();
+    let normal = if gl > 1e-9 * ov_scale(&ov) {
+        g.scale(-1.0 / gl)
+    } else {
+        m.b.face_normal
+    };
+    Some(Contact {
+        split,
+        area: p,
+        centroid: mo.centroid,
+        rate: mo.rate,
+        normal,
+        depth: if want_depth {
+            [ov.touches_edge(true, 2), ov.touches_edge(false, 2)]
+        } else {
+            [false, false]
+        },
+    })
+}
+
+/// Element `e`'s two spring shares [m^2] and their rates [m^2/s] at `y`, as
+/// [`eval`] finds them (permanent sets and rate 0 when unloaded), at the
+/// cost of that one element: the searches for a spring's peak need nothing
+/// else. `d` supplies B's zone boxes (any `Derived` of the model).
+pub fn element_shares(
+    m: &Model,
+    y: &[f64],
+    mem: &Memories,
+    d: &Derived,
+    e: usize,
+) -> ([f64; 2], [f64; 2]) {
+    let rel = Relative::new(&BodyState::read(y, 0), &BodyState::read(y, 1));
+    let el = &m.elements[e];
+    let poly = rel.place(&m.a.zones[el.a].corners);
+    let geo = PairGeom {
+        poly_a: &poly,
+        box_a: bbox(&poly),
+        box_b: d.boxes_b[el.b],
+        edges_b: &d.edges_b[el.b],
+    };
+    match contact(m, e, geo, mem, &rel, false) {
+        Some(c) => {
+            let share_a = c.split.share_rate_a();
+            (
+                [c.split.p_a, c.split.p_b],
+                [share_a * c.rate, (1.0 - share_a) * c.rate],
+            )
+        }
+        None => {
+            let [ma, mb] = &mem.springs[e];
+            ([ma.p_r, mb.p_r], [0.0, 0.0])
+        }
+    }
+}
+
+/// The intrusion at the occupant station [m] from the deformation areas of
+/// its two zones [m^2] (the contour between their centres, Fig. 16).
+#[inline]
+fn station_intrusion(m: &Model, p_j0: f64, p_j1: f64) -> f64 {
+    let st = &m.station;
+    let (wa, wb) = (m.b.zones[st.j0].width_m, m.b.zones[st.j1].width_m);
+    (1.0 - st.w1) * p_j0 / wa + st.w1 * p_j1 / wb
+}
+
+/// B zone `j`'s deformation area [m^2] at `y`, as [`eval`] finds it, from
+/// that zone's elements only (for the searches of its threshold crossing).
+/// `d` supplies B's zone boxes (any `Derived` of the model).
+pub fn zone_area_b(m: &Model, y: &[f64], mem: &Memories, d: &Derived, j: usize) -> f64 {
+    let rel = Relative::new(&BodyState::read(y, 0), &BodyState::read(y, 1));
+    zone_area_rel(m, &rel, mem, d, j)
+}
+
+fn zone_area_rel(m: &Model, rel: &Relative, mem: &Memories, d: &Derived, j: usize) -> f64 {
+    let mut area = 0.0;
+    for (e, el) in m.elements.iter().enumerate() {
+        if el.b != j {
+            continue;
+        }
+        let poly = rel.place(&m.a.zones[el.a].corners);
+        let geo = PairGeom {
+            poly_a: &poly,
+            box_a: bbox(&poly),
+            box_b: d.boxes_b[el.b],
+            edges_b: &d.edges_b[el.b],
+        };
+        area += match contact(m, e, geo, mem, rel, false) {
+            Some(c) => c.split.p_b,
+            None => mem.springs[e][1].p_r,
+        };
+    }
+    area
+}
+
+/// The intrusion at the occupant station [m] and the door-to-hip gap [m] at
+/// `y`, as [`eval`] finds them, from the station's zones only.
+pub fn station_gap(m: &Model, y: &[f64], mem: &Memories, d: &Derived) -> (f64, f64) {
+    let sb = BodyState::read(y, 1);
+    let rel = Relative::new(&BodyState::read(y, 0), &sb);
+    let st = &m.station;
+    let p0 = zone_area_rel(m, &rel, mem, d, st.j0);
+    let p1 = if st.j1 == st.j0 {
+        p0
+    } else {
+        zone_area_rel(m, &rel, mem, d, st.j1)
+    };
+    let delta = station_intrusion(m, p0, p1);
+    let (e, _) = dummy_offset(&m.b, &sb);
+    (delta, st.gap0 - delta - e.dot(st.toward_door))
+}
+
 /// The state derivative `dy` at `y` for the given hysteresis memory, filling
 /// `d` with the derived quantities. `door_engaged`: the hip has been struck
 /// (the door contact exists from the hip-impact event on).
@@ -281,26 +502,12 @@ pub fn eval(
 ) {
     let sa = BodyState::read(y, 0);
     let sb = BodyState::read(y, 1);
-    // The contact geometry is worked in B's body frame (origin at B's COG):
-    // B's zones are fixed, axis-aligned rectangles there, so only A's five
-    // move, B's bounding boxes are exact, and one rotation takes the few
-    // results of a touching pair back to the global frame.
-    let (ca, sa_) = sa.cs;
-    let (cb, sb_) = sb.cs;
-    let (rc, rs) = (ca * cb + sa_ * sb_, sa_ * cb - ca * sb_);
-    let off = sb.l(sa.pos - sb.pos);
+    let rel = Relative::new(&sa, &sb);
     for (k, z) in m.a.zones.iter().enumerate() {
-        let p = z.corners.map(|c| off + c.rotate(rc, rs));
+        let p = rel.place(&z.corners);
         d.boxes_a[k] = bbox(&p);
         d.polys_a[k] = p;
     }
-    // Velocities of the two bodies' material points at a point q of B's frame,
-    // in B's frame components.
-    let (va0, wa) = (sb.l(sa.vel), sa.w);
-    let (vb0, wb) = (sb.l(sb.vel), sb.w);
-    let va_b = |q: Vec2| va0 + (q - off).perp().scale(wa);
-    let vb_b = |q: Vec2| vb0 + q.perp().scale(wb);
-    let n_b_out = sb.g(m.b.face_normal);
     let na = m.a.zones.len();
     d.zone_p_a.iter_mut().for_each(|v| *v = 0.0);
     d.zone_p_b.iter_mut().for_each(|v| *v = 0.0);
@@ -314,67 +521,37 @@ pub fn eval(
     let mut m_b = 0.0;
     let mut normal_sum = 0.0;
     for (e, el) in m.elements.iter().enumerate() {
-        let za = &m.a.zones[el.a];
-        let zb = &m.b.zones[el.b];
         let [ma, mb] = &mem.springs[e];
-        let (la, ha) = d.boxes_a[el.a];
-        let (lb, hb) = d.boxes_b[el.b];
-        // The boxes' overlap bounds the zones' overlap area.
-        let bound = (ha.x.min(hb.x) - la.x.max(lb.x)) * (ha.y.min(hb.y) - la.y.max(lb.y));
-        let apart = ha.x <= lb.x || hb.x <= la.x || ha.y <= lb.y || hb.y <= la.y;
         d.el_depth[e] = [false, false];
         d.el_pdot[e] = 0.0;
         d.el_force[e] = 0.0;
         d.el_spring[e] = 0.0;
         d.el_frac[e] = mem.hints[e];
-        let unloaded = |d: &mut Derived| {
+        let geo = PairGeom {
+            poly_a: &d.polys_a[el.a],
+            box_a: d.boxes_a[el.a],
+            box_b: d.boxes_b[el.b],
+            edges_b: &d.edges_b[el.b],
+        };
+        let Some(c) = contact(m, e, geo, mem, &rel, d.want_depth) else {
             d.el_share[e] = [ma.p_r, mb.p_r];
             d.el_share_rate[e] = [0.0, 0.0];
             d.zone_p_a[el.a] += ma.p_r;
             d.zone_p_b[el.b] += mb.p_r;
+            continue;
         };
-        // Apart, or too little overlap to leave both springs' permanent sets.
-        if apart || bound <= ma.p_r + mb.p_r {
-            unloaded(d);
-            continue;
-        }
-        let ov = clip(&d.polys_a[el.a], &zb.corners);
-        let (p, c_b) = ov.area_centroid();
-        if p <= 0.0 || p <= ma.p_r + mb.p_r {
-            unloaded(d);
-            continue;
-        }
-        let split = series_split(&za.model, ma, &zb.model, mb, p, mem.hints[e]);
-        if split.force <= 0.0 {
-            unloaded(d);
-            continue;
-        }
-        // The normal: the direction in which moving A out of B shrinks the
-        // overlap fastest, minus the sum over A's edges of the overlap of
-        // their outward normals times their length. With two boundary
-        // crossings that sum is the chord D1 D2 turned by 90 degrees (the
-        // paper's assumption 2); unlike the chord it stays continuous when
-        // the overlap gains or loses a pair of crossings. None (one zone
-        // inside the other): B's outward side normal.
-        let g = ov.edge_normal_sum(true);
-        let gl = g.norm();
-        let n = if gl > 1e-9 * ov_scale(&ov) {
-            sb.g(g.scale(-1.0 / gl))
-        } else {
-            n_b_out
-        };
-        let c = sb.pos + sb.g(c_b);
-        let v_rel = sa.point_vel(c) - sb.point_vel(c);
-        let v_n = v_rel.dot(n);
-        let v_t = v_rel - n.scale(v_n);
-        let pdot = ov.area_rate(va_b, vb_b);
+        let (split, p, pdot) = (c.split, c.area, c.rate);
+        // All in B's frame: the centroid, the normal, the forces.
+        let v_rel = rel.field_a.at(c.centroid) - rel.field_b.at(c.centroid);
+        let v_n = v_rel.dot(c.normal);
+        let v_t = v_rel - c.normal.scale(v_n);
         let f_s = split.force;
         let f_n = Zone::normal_force(f_s, el.damping_nspm, -v_n);
         let fric = v_t.scale(-m.mu_contact * f_n * tanh_ratio(v_t.norm(), m.v_eps_contact));
-        let f = n.scale(f_n) + fric;
+        let f = c.normal.scale(f_n) + fric;
         f_a = f_a + f;
-        m_a += (c - sa.pos).cross(f);
-        m_b -= (c - sb.pos).cross(f);
+        m_a += (c.centroid - rel.off).cross(f);
+        m_b -= c.centroid.cross(f);
         normal_sum += f_n;
         let share_a = split.share_rate_a();
         // Power balance: spring, viscous and friction work on the pair.
@@ -389,19 +566,20 @@ pub fn eval(
         d.el_share[e] = [split.p_a, split.p_b];
         d.el_share_rate[e] = [share_a * pdot, (1.0 - share_a) * pdot];
         d.el_frac[e] = split.p_a / p;
-        d.el_depth[e] = [ov.touches_edge(true, 2), ov.touches_edge(false, 2)];
+        d.el_depth[e] = c.depth;
         d.zone_p_a[el.a] += split.p_a;
         d.zone_p_b[el.b] += split.p_b;
         d.zone_rate_b[el.b] += (1.0 - share_a) * pdot;
         d.zone_force_b[el.b] += f_n;
     }
+    let f_a = sb.g(f_a);
     d.contact_force = f_a;
     d.normal_sum = normal_sum;
 
     // Occupant of B: intrusion at the station from the contour (Fig. 16).
     let st = &m.station;
     let (wa, wb) = (m.b.zones[st.j0].width_m, m.b.zones[st.j1].width_m);
-    d.delta = (1.0 - st.w1) * d.zone_p_b[st.j0] / wa + st.w1 * d.zone_p_b[st.j1] / wb;
+    d.delta = station_intrusion(m, d.zone_p_b[st.j0], d.zone_p_b[st.j1]);
     d.delta_dot = (1.0 - st.w1) * d.zone_rate_b[st.j0] / wa + st.w1 * d.zone_rate_b[st.j1] / wb;
 
     let mut total_force = [f_a, -f_a];
@@ -512,5 +690,75 @@ pub fn commit_peaks(m: &Model, d: &Derived, mem: &mut Memories) {
             }
             mem.hints[e] = d.el_frac[e];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::ZoneSpec;
+    use crate::test_models::{linear_central, linear_elastic};
+
+    /// The closed-form model cut into several zones per car (A's front in
+    /// four, B's side in five), A turned and off-centre, so that its zones
+    /// overlap B's partly and at an angle.
+    fn zoned() -> Model {
+        let mut spec = linear_central(1200.0, 1400.0, 2.0e6, 12.0);
+        let zones = |n: usize, w: f64, k: f64| -> Vec<ZoneSpec> {
+            (0..n)
+                .map(|i| ZoneSpec {
+                    name: format!("z{i}"),
+                    width_m: w,
+                    depth_m: 0.5,
+                    start_m: None,
+                    stiffness_scale: 1.0 + 0.3 * i as f64,
+                    characteristic: linear_elastic(k),
+                })
+                .collect()
+        };
+        spec.car_a.zones.first_zone_start_m = 0.8;
+        spec.car_a.zones.zones = zones(4, 0.4, 1.5e6);
+        spec.car_b.zones.first_zone_start_m = 2.0;
+        spec.car_b.zones.zones = zones(5, 0.8, 2.5e6);
+        spec.car_a.heading_deg = -80.0;
+        spec.impact.offset_m = 0.3;
+        spec.occupant.hip_u_m = 0.2;
+        Model::from_spec(&spec).unwrap()
+    }
+
+    #[test]
+    fn partial_evaluations_agree_with_the_full_one() {
+        let m = zoned();
+        let mem = Memories::new(&m);
+        let mut d = Derived::new(&m);
+        let mut dy = vec![0.0; state_len(&m)];
+        let y0 = initial_state(&m);
+        let mut loaded = 0;
+        // Car A pushed into B along its velocity, turned a little more each time.
+        for step in 1..8 {
+            let mut y = y0.clone();
+            let s = step as f64;
+            y[idx::X] += y0[idx::VX] * 0.004 * s;
+            y[idx::Y] += y0[idx::VY] * 0.004 * s;
+            y[idx::PSI] += 0.01 * s;
+            y[idx::PER_CAR + idx::X] += 0.05 * s;
+            eval(&m, &y, &mem, false, &mut d, &mut dy);
+            for e in 0..m.elements.len() {
+                let (share, rate) = element_shares(&m, &y, &mem, &d, e);
+                assert_eq!(share, d.el_share[e], "element {e}, state {step}");
+                assert_eq!(rate, d.el_share_rate[e], "element {e}, state {step}");
+                loaded += usize::from(d.el_spring[e] > 0.0);
+            }
+            for j in 0..m.b.zones.len() {
+                assert_eq!(zone_area_b(&m, &y, &mem, &d, j), d.zone_p_b[j], "zone {j}");
+            }
+            assert_eq!(
+                station_gap(&m, &y, &mem, &d),
+                (d.delta, d.gap),
+                "state {step}"
+            );
+        }
+        // The states load several elements, some partly.
+        assert!(loaded >= 10, "{loaded} loaded elements over the states");
     }
 }

@@ -74,6 +74,31 @@ impl std::ops::Neg for Vec2 {
     }
 }
 
+/// A rigid body's velocity field in the plane: `v0` at `center`, turning at `w` [rad/s].
+#[derive(Clone, Copy, Debug)]
+pub struct RigidField {
+    pub v0: Vec2,
+    pub center: Vec2,
+    pub w: f64,
+}
+
+impl RigidField {
+    /// Velocity of the material point at `q` [m/s].
+    #[inline]
+    pub fn at(&self, q: Vec2) -> Vec2 {
+        self.v0 + (q - self.center).perp().scale(self.w)
+    }
+}
+
+/// What [`Clipped::moments`] finds.
+#[derive(Clone, Copy, Debug)]
+pub struct Moments {
+    pub area: f64,
+    pub centroid: Vec2,
+    pub normal_a: Vec2,
+    pub rate: f64,
+}
+
 /// Which polygon an edge of an overlap lies on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Owner {
@@ -175,6 +200,112 @@ pub fn clip(a: &[Vec2; 4], b: &[Vec2; 4]) -> Clipped {
     buf[cur]
 }
 
+/// One edge of an axis-aligned rectangle as a half-plane: the inside is
+/// `coord >= bound` (`ge`) or `coord <= bound`, where `coord` is x (`axis`
+/// 0) or y (1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisEdge {
+    pub axis: u8,
+    pub bound: f64,
+    pub ge: bool,
+}
+
+/// The four edges of a counter-clockwise quadrilateral as axis-aligned
+/// half-planes, in edge order; `None` unless it is an axis-aligned rectangle.
+pub fn axis_edges(b: &[Vec2; 4]) -> Option<[AxisEdge; 4]> {
+    let mut out = [AxisEdge {
+        axis: 0,
+        bound: 0.0,
+        ge: true,
+    }; 4];
+    for m in 0..4 {
+        let (p, q) = (b[m], b[(m + 1) & 3]);
+        let d = q - p;
+        out[m] = if d.y == 0.0 && d.x != 0.0 {
+            // Along +x the inside (left) is +y.
+            AxisEdge {
+                axis: 1,
+                bound: p.y,
+                ge: d.x > 0.0,
+            }
+        } else if d.x == 0.0 && d.y != 0.0 {
+            // Along +y the inside is -x.
+            AxisEdge {
+                axis: 0,
+                bound: p.x,
+                ge: d.y < 0.0,
+            }
+        } else {
+            return None;
+        };
+    }
+    Some(out)
+}
+
+/// [`clip`] for a clip polygon that is an axis-aligned rectangle given by its
+/// edges ([`axis_edges`]), with the subject's bounding box `(lo, hi)`: a
+/// half-plane that holds the whole box is skipped without a test, and the
+/// points made on a clip line lie exactly on it. The same overlap, edge
+/// owners included, as [`clip`].
+pub fn clip_axis(a: &[Vec2; 4], (lo, hi): (Vec2, Vec2), b: &[AxisEdge; 4]) -> Clipped {
+    let mut buf = [Clipped::default(); 2];
+    let mut cur = 0;
+    buf[0].n = 4;
+    for k in 0..4 {
+        buf[0].v[k] = a[k];
+        buf[0].owner[k] = Owner::A(k as u8);
+    }
+    for (m, e) in b.iter().enumerate() {
+        let (blo, bhi) = if e.axis == 0 {
+            (lo.x, hi.x)
+        } else {
+            (lo.y, hi.y)
+        };
+        if (e.ge && blo >= e.bound) || (!e.ge && bhi <= e.bound) {
+            continue;
+        }
+        if (e.ge && bhi < e.bound) || (!e.ge && blo > e.bound) {
+            return Clipped::default();
+        }
+        let [b0, b1] = &mut buf;
+        let (src, dst) = if cur == 0 { (&*b0, b1) } else { (&*b1, b0) };
+        let n = src.n;
+        // Signed distance to the line, inside >= 0.
+        let mut sides = [0.0; MAX_VERTS];
+        for k in 0..n {
+            let c = if e.axis == 0 { src.v[k].x } else { src.v[k].y };
+            sides[k] = if e.ge { c - e.bound } else { e.bound - c };
+        }
+        let on_line = |p: Vec2, q: Vec2, t: f64| {
+            if e.axis == 0 {
+                Vec2::new(e.bound, p.y + (q.y - p.y) * t)
+            } else {
+                Vec2::new(p.x + (q.x - p.x) * t, e.bound)
+            }
+        };
+        dst.n = 0;
+        for k in 0..n {
+            let p = src.v[k];
+            let k1 = if k + 1 == n { 0 } else { k + 1 };
+            let q = src.v[k1];
+            let (sp, sq) = (sides[k], sides[k1]);
+            if sp >= 0.0 {
+                push(dst, p, src.owner[k]);
+                if sq < 0.0 {
+                    push(dst, on_line(p, q, sp / (sp - sq)), Owner::B(m as u8));
+                }
+            } else if sq >= 0.0 {
+                push(dst, on_line(p, q, sp / (sp - sq)), src.owner[k]);
+            }
+        }
+        cur = 1 - cur;
+        if buf[cur].n == 0 {
+            return Clipped::default();
+        }
+    }
+    buf[cur]
+}
+
 #[inline]
 fn push(c: &mut Clipped, p: Vec2, o: Owner) {
     // Drop a vertex that duplicates the previous one (a vertex exactly on a clip line).
@@ -193,32 +324,52 @@ fn push(c: &mut Clipped, p: Vec2, o: Owner) {
 }
 
 impl Clipped {
-    /// Area [m^2] and centroid [m]. Area 0 (and the first vertex) when degenerate.
-    pub fn area_centroid(&self) -> (f64, Vec2) {
+    /// Everything a contact element reads from its overlap, in one pass over
+    /// the edges: area [m^2], centroid [m], the sum over A's edges of their
+    /// outward normal times length [m] ([`edge_normal_sum`](Self::edge_normal_sum)),
+    /// and the area's rate [m^2/s] when A and B move with the rigid velocity
+    /// fields `va` and `vb`: the sum over the edges of their length times the
+    /// owner's velocity at the edge midpoint along the outward normal (exact
+    /// for rigid motion: the field is linear along an edge). Area 0 (and the
+    /// first vertex) when degenerate.
+    pub fn moments(&self, va: &RigidField, vb: &RigidField) -> Moments {
+        let mut out = Moments {
+            area: 0.0,
+            centroid: if self.n > 0 { self.v[0] } else { Vec2::ZERO },
+            normal_a: Vec2::ZERO,
+            rate: 0.0,
+        };
         if self.n < 3 {
-            return (0.0, if self.n > 0 { self.v[0] } else { Vec2::ZERO });
+            return out;
         }
-        // Shift to the first vertex for round-off.
         let o = self.v[0];
-        let mut a2 = 0.0;
-        let mut cx = 0.0;
-        let mut cy = 0.0;
-        for k in 1..self.n - 1 {
-            let p = self.v[k] - o;
-            let q = self.v[k + 1] - o;
-            let cr = p.cross(q);
+        let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for k in 0..self.n {
+            let p = self.v[k];
+            let q = self.v[if k + 1 == self.n { 0 } else { k + 1 }];
+            // Shoelace about the first vertex (its two edges add nothing).
+            let (pp, qq) = (p - o, q - o);
+            let cr = pp.cross(qq);
             a2 += cr;
-            cx += (p.x + q.x) * cr;
-            cy += (p.y + q.y) * cr;
+            cx += (pp.x + qq.x) * cr;
+            cy += (pp.y + qq.y) * cr;
+            let e = q - p;
+            let nl = Vec2::new(e.y, -e.x);
+            let mid = (p + q).scale(0.5);
+            if self.owner[k].is_a() {
+                out.normal_a = out.normal_a + nl;
+                out.rate += va.at(mid).dot(nl);
+            } else {
+                out.rate += vb.at(mid).dot(nl);
+            }
         }
-        if a2 <= 0.0 {
-            return (0.0, o);
+        if a2 > 0.0 {
+            out.area = 0.5 * a2;
+            out.centroid = Vec2::new(o.x + cx / (3.0 * a2), o.y + cy / (3.0 * a2));
+        } else {
+            out.rate = 0.0;
         }
-        let area = 0.5 * a2;
-        (
-            area,
-            Vec2::new(o.x + cx / (3.0 * a2), o.y + cy / (3.0 * a2)),
-        )
+        out
     }
 
     /// The points where the two boundaries cross (a vertex between an edge of
@@ -263,29 +414,6 @@ impl Clipped {
                 }
         })
     }
-
-    /// Rate of change of the overlap area [m^2/s] when polygon A moves with the
-    /// rigid velocity field `va` and B with `vb`: the sum over the overlap's
-    /// edges of their length times the owner's velocity at the edge midpoint
-    /// along the outward normal (exact for rigid motion: the field is linear
-    /// along an edge).
-    pub fn area_rate(&self, va: impl Fn(Vec2) -> Vec2, vb: impl Fn(Vec2) -> Vec2) -> f64 {
-        let mut rate = 0.0;
-        for k in 0..self.n {
-            let p = self.v[k];
-            let q = self.v[if k + 1 == self.n { 0 } else { k + 1 }];
-            let e = q - p;
-            // Outward normal of a CCW polygon, times the edge length.
-            let nl = Vec2::new(e.y, -e.x);
-            let mid = (p + q).scale(0.5);
-            let v = match self.owner[k] {
-                Owner::A(_) => va(mid),
-                Owner::B(_) => vb(mid),
-            };
-            rate += v.dot(nl);
-        }
-        rate
-    }
 }
 
 /// An axis-aligned rectangle in a body frame [m], counter-clockwise from the
@@ -314,6 +442,12 @@ pub fn bbox(p: &[Vec2; 4]) -> (Vec2, Vec2) {
 mod tests {
     use super::*;
 
+    const STILL: RigidField = RigidField {
+        v0: Vec2::ZERO,
+        center: Vec2::ZERO,
+        w: 0.0,
+    };
+
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> [Vec2; 4] {
         [
             Vec2::new(x0, y0),
@@ -328,7 +462,8 @@ mod tests {
         let a = rect(0.0, 0.0, 2.0, 1.0);
         let b = rect(1.5, -1.0, 3.0, 0.5);
         let c = clip(&a, &b);
-        let (area, cen) = c.area_centroid();
+        let mo = c.moments(&STILL, &STILL);
+        let (area, cen) = (mo.area, mo.centroid);
         assert!((area - 0.25).abs() < 1e-14, "area {area}");
         assert!((cen.x - 1.75).abs() < 1e-14 && (cen.y - 0.25).abs() < 1e-14);
         let (d1, d2) = c.crossings().expect("two crossings");
@@ -357,12 +492,59 @@ mod tests {
     }
 
     #[test]
+    fn axis_aligned_clip_matches_the_general_one() {
+        // Turned and shifted quadrilaterals against one rectangle, both orientations of its corners.
+        let b = rect(-0.7, -0.4, 0.9, 0.5);
+        let b_turned = [b[1], b[2], b[3], b[0]];
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut u = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut partial = 0;
+        for _ in 0..2000 {
+            let (w, h) = (0.2 + u(), 0.2 + u());
+            let (c, s) = (6.3 * u()).sin_cos();
+            let o = Vec2::new(3.0 * u() - 1.5, 2.0 * u() - 1.0);
+            let a = rect(-w, -h, w, h).map(|p| o + p.rotate(c, s));
+            for bb in [b, b_turned] {
+                let edges = axis_edges(&bb).expect("an axis-aligned rectangle");
+                let (g, f) = (clip(&a, &bb), clip_axis(&a, bbox(&a), &edges));
+                let (ga, fa) = (
+                    g.moments(&STILL, &STILL).area,
+                    f.moments(&STILL, &STILL).area,
+                );
+                assert!((ga - fa).abs() <= 1e-12, "area {ga} vs {fa}");
+                if ga > 0.0 {
+                    assert_eq!(g.n, f.n);
+                    assert_eq!(g.owner[..g.n], f.owner[..f.n]);
+                    for k in 0..g.n {
+                        assert!((g.v[k] - f.v[k]).norm() <= 1e-12);
+                    }
+                    partial += usize::from(ga < 4.0 * w * h - 1e-9);
+                }
+            }
+        }
+        assert!(partial > 500, "{partial} partial overlaps");
+        // A turned rectangle is not axis-aligned.
+        let turned = rect(0.0, 0.0, 1.0, 1.0).map(|p| p.rotate(0.8, 0.6));
+        assert!(axis_edges(&turned).is_none());
+    }
+
+    #[test]
     fn disjoint_and_contained() {
         let a = rect(0.0, 0.0, 1.0, 1.0);
-        assert_eq!(clip(&a, &rect(2.0, 2.0, 3.0, 3.0)).area_centroid().0, 0.0);
+        assert_eq!(
+            clip(&a, &rect(2.0, 2.0, 3.0, 3.0))
+                .moments(&STILL, &STILL)
+                .area,
+            0.0
+        );
         let inner = rect(0.25, 0.25, 0.5, 0.5);
         let c = clip(&inner, &a);
-        assert!((c.area_centroid().0 - 0.0625).abs() < 1e-15);
+        assert!((c.moments(&STILL, &STILL).area - 0.0625).abs() < 1e-15);
         assert!(c.crossings().is_none());
     }
 
@@ -377,10 +559,16 @@ mod tests {
             let (s, c) = (w * t).sin_cos();
             b0.map(|p| pivot + (p - pivot).rotate(c, s) + vt.scale(t))
         };
-        let rate = clip(&a, &b0).area_rate(|_| Vec2::ZERO, |p| vt + (p - pivot).perp().scale(w));
+        let vb = RigidField {
+            v0: vt,
+            center: pivot,
+            w,
+        };
+        let rate = clip(&a, &b0).moments(&STILL, &vb).rate;
         let h = 1e-6;
-        let fd =
-            (clip(&a, &at(h)).area_centroid().0 - clip(&a, &at(-h)).area_centroid().0) / (2.0 * h);
+        let fd = (clip(&a, &at(h)).moments(&STILL, &STILL).area
+            - clip(&a, &at(-h)).moments(&STILL, &STILL).area)
+            / (2.0 * h);
         assert!(
             (rate - fd).abs() < 1e-7,
             "rate {rate} vs finite difference {fd}"

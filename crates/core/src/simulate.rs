@@ -367,6 +367,8 @@ struct PrevStep {
 struct Work {
     k: [Vec<f64>; 7],
     tmp: Vec<f64>,
+    /// A weighted sum of the stages.
+    acc: Vec<f64>,
     y1: Vec<f64>,
     /// Dense-output coefficients of the last accepted step.
     r: [Vec<f64>; 5],
@@ -384,6 +386,8 @@ struct Probe {
     dy: Vec<f64>,
     d: Derived,
     evals: u64,
+    /// Single-element evaluations (spring-peak searches), not in `evals`.
+    element_evals: u64,
 }
 
 impl Probe {
@@ -405,6 +409,61 @@ impl Probe {
     }
 }
 
+impl Probe {
+    /// Element `e`'s spring shares [m^2] and their rates [m^2/s] on the
+    /// dense output at `t`, at the cost of that one element.
+    #[allow(clippy::too_many_arguments)]
+    fn element_at(
+        &mut self,
+        m: &Model,
+        r: &[Vec<f64>; 5],
+        t0: f64,
+        h: f64,
+        mem: &Memories,
+        e: usize,
+        t: f64,
+    ) -> ([f64; 2], [f64; 2]) {
+        // The contact reads only the mechanical states.
+        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
+        self.element_evals += 1;
+        dynamics::element_shares(m, &self.y, mem, &self.d, e)
+    }
+
+    /// B zone `j`'s deformation area [m^2] on the dense output at `t`, from
+    /// that zone's elements only.
+    #[allow(clippy::too_many_arguments)]
+    fn zone_at(
+        &mut self,
+        m: &Model,
+        r: &[Vec<f64>; 5],
+        t0: f64,
+        h: f64,
+        mem: &Memories,
+        j: usize,
+        t: f64,
+    ) -> f64 {
+        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
+        self.element_evals += 1;
+        dynamics::zone_area_b(m, &self.y, mem, &self.d, j)
+    }
+
+    /// The station's intrusion [m] and the door-to-hip gap [m] on the dense
+    /// output at `t`, from the station's zones only.
+    fn station_at(
+        &mut self,
+        m: &Model,
+        r: &[Vec<f64>; 5],
+        t0: f64,
+        h: f64,
+        mem: &Memories,
+        t: f64,
+    ) -> (f64, f64) {
+        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
+        self.element_evals += 1;
+        dynamics::station_gap(m, &self.y, mem, &self.d)
+    }
+}
+
 impl Work {
     fn new(m: &Model) -> Self {
         let n = dynamics::state_len(m);
@@ -412,6 +471,7 @@ impl Work {
         Work {
             k: [v(), v(), v(), v(), v(), v(), v()],
             tmp: v(),
+            acc: v(),
             y1: v(),
             r: [v(), v(), v(), v(), v()],
             dyi: v(),
@@ -421,9 +481,20 @@ impl Work {
                 dy: v(),
                 d: Derived::new(m),
                 evals: 0,
+                element_evals: 0,
             },
             cands: Vec::new(),
             evals: 0,
+        }
+    }
+}
+
+/// `acc = sum_j c_j k_j` over the given coefficients, summed in order of j.
+fn combine(acc: &mut [f64], c: &[f64], k: &[Vec<f64>; 7]) {
+    acc.fill(0.0);
+    for (cj, kj) in c.iter().zip(k) {
+        for (a, v) in acc.iter_mut().zip(kj) {
+            *a += cj * v;
         }
     }
 }
@@ -761,15 +832,16 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         // Stages.
         w.k[0].copy_from_slice(&f0);
         for s in 1..7 {
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, a) in A[s][..s].iter().enumerate() {
-                    acc += a * w.k[j][i];
-                }
-                w.tmp[i] = y[i] + h * acc;
+            // Column by column (the same sums in the same order as per
+            // state, but vectorised): tmp = y + h sum_j a_sj k_j.
+            combine(&mut w.acc, &A[s][..s], &w.k);
+            for ((t, yi), acc) in w.tmp.iter_mut().zip(&y).zip(&w.acc) {
+                *t = yi + h * acc;
             }
             let (head, tail) = w.k.split_at_mut(s);
             let _ = head;
+            // The last stage is the step end, whose depth flags are read.
+            w.d.want_depth = s == 6;
             dynamics::eval(m, &w.tmp, &mem, door, &mut w.d, &mut tail[0]);
             w.evals += 1;
             if s == 6 {
@@ -778,13 +850,10 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         }
         // Error of the mechanical states.
         let mut err = 0.0;
+        combine(&mut w.acc, &E, &w.k);
         for i in 0..idx::DYN {
-            let mut e = 0.0;
-            for (j, ej) in E.iter().enumerate() {
-                e += ej * w.k[j][i];
-            }
             let sc = sol.atol + sol.rtol * y[i].abs().max(w.y1[i].abs());
-            let r = h * e / sc;
+            let r = h * w.acc[i] / sc;
             err += r * r;
         }
         let err = (err / idx::DYN as f64).sqrt();
@@ -814,6 +883,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         reject_streak = 0;
         metrics.steps += 1;
         // Dense output of the accepted step.
+        combine(&mut w.acc, &D, &w.k);
         for i in 0..n {
             let dy = w.y1[i] - y[i];
             let bspl = h * w.k[0][i] - dy;
@@ -821,11 +891,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             w.r[1][i] = dy;
             w.r[2][i] = bspl;
             w.r[3][i] = dy - h * w.k[6][i] - bspl;
-            let mut acc = 0.0;
-            for (j, dj) in D.iter().enumerate() {
-                acc += dj * w.k[j][i];
-            }
-            w.r[4][i] = h * acc;
+            w.r[4][i] = h * w.acc[i];
         }
         let t0 = t;
         let mut t1 = t + h;
@@ -838,7 +904,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             } = &mut w;
             if !door && prev_gap > 0.0 && d.gap <= 0.0 {
                 let tc = root(
-                    |tt| probe.at(m, r, t0, h, &mem, door, tt).gap,
+                    |tt| probe.station_at(m, r, t0, h, &mem, tt).1,
                     t0,
                     prev_gap,
                     t1,
@@ -906,7 +972,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 let guess = hermite_peak(v0, r0, v_end, f_end, end.0 - t0)
                     .map_or(f64::NAN, |(th, _)| t0 + th * (end.0 - t0));
                 let tc = root(
-                    |tt| probe.at(m, r, t0, h, &mem, door, tt).el_share_rate[e][s],
+                    |tt| probe.element_at(m, r, t0, h, &mem, e, tt).1[s],
                     t0,
                     r0,
                     end.0,
@@ -915,15 +981,13 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 );
                 first = Some(tc);
                 end = (tc, Some(e));
-                // Is another candidate already past its peak at tc? The root's
-                // last evaluation lies within the tolerance of tc.
-                let dp = &probe.d;
+                // Is another candidate already past its peak at tc?
                 passes -= 1;
                 if passes > 0 {
-                    next = cands
-                        .iter()
-                        .find(|c| Some(c.1) != end.1 && dp.el_share_rate[c.1][c.2] < 0.0)
-                        .map(|c| (c.1, c.2, dp.el_share[c.1][c.2], dp.el_share_rate[c.1][c.2]));
+                    next = cands.iter().filter(|c| Some(c.1) != end.1).find_map(|c| {
+                        let (share, rate) = probe.element_at(m, r, t0, h, &mem, c.1, tc);
+                        (rate[c.2] < 0.0).then_some((c.1, c.2, share[c.2], rate[c.2]))
+                    });
                 }
             }
             if let Some(tc) = first.filter(|&tc| tc < t_limit) {
@@ -934,6 +998,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             t1 = tc.max(t0 + 1e-12);
             let th = (t1 - t0) / h;
             dense(&w.r, th, &mut w.y1);
+            w.d.want_depth = true;
             dynamics::eval(m, &w.y1, &mem, door, &mut w.d, &mut w.dyi);
             w.evals += 1;
         }
@@ -954,7 +1019,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             let t_first = metrics.contact_start_s.unwrap_or(0.0);
             if prev_delta < thr && d.delta >= thr && metrics.time_to_200mm_s.is_none() {
                 let tc = root(
-                    |tt| probe.at(m, r, t0, h, &mem, door, tt).delta - thr,
+                    |tt| probe.station_at(m, r, t0, h, &mem, tt).0 - thr,
                     t0,
                     prev_delta - thr,
                     t1,
@@ -968,7 +1033,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 let c1 = d.zone_p_b[j] / wj;
                 if prev_zone_c[j] < thr && c1 >= thr && metrics.zones[j].time_to_200mm_s.is_none() {
                     let tc = root(
-                        |tt| probe.at(m, r, t0, h, &mem, door, tt).zone_p_b[j] / wj - thr,
+                        |tt| probe.zone_at(m, r, t0, h, &mem, j, tt) / wj - thr,
                         t0,
                         prev_zone_c[j] - thr,
                         t1,
