@@ -1,7 +1,9 @@
 //! The right-hand side: forces on the two cars and their dummies (eq. 1-6),
 //! and everything derived from a state that a run reports.
 
-use crate::geometry::{AxisEdge, RigidField, Vec2, axis_edges, bbox, clip, clip_axis};
+use crate::geometry::{
+    AxisEdge, Clipped, RigidField, Vec2, axis_edges, bbox, clip, clip_axis_into,
+};
 use crate::model::{Body, Model};
 use crate::spec::WheelState;
 use broadside_zones::{Hysteresis, Memory, Split, Zone, series_split};
@@ -56,22 +58,46 @@ impl Memories {
     }
 }
 
+/// What a force evaluation finds out about one contact element.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ElementOut {
+    /// Overlap area rate [m^2/s], normal force [N], spring force [N].
+    pub pdot: f64,
+    pub force: f64,
+    pub spring: f64,
+    /// The shares [m^2] of A's and B's spring, and their rates [m^2/s] (0
+    /// when unloaded).
+    pub share: [f64; 2],
+    pub share_rate: [f64; 2],
+    /// A's spring's fraction of the overlap, p_a/p [-] (the memory's hint when unloaded).
+    pub frac: f64,
+    /// Whether the overlap reached A's / B's depth.
+    pub depth: [bool; 2],
+}
+
+impl ElementOut {
+    /// An element without force: the shares at the permanent sets.
+    #[inline]
+    fn unloaded(mem: &[Memory; 2], hint: f64) -> Self {
+        ElementOut {
+            pdot: 0.0,
+            force: 0.0,
+            spring: 0.0,
+            share: [mem[0].p_r, mem[1].p_r],
+            share_rate: [0.0, 0.0],
+            frac: hint,
+            depth: [false, false],
+        }
+    }
+}
+
 /// Everything a force evaluation finds out about a state. Reused between calls.
 #[derive(Clone, Debug, Default)]
 pub struct Derived {
-    /// Per element: overlap area rate [m^2/s], normal force [N],
-    /// spring force [N], the shares [m^2] of A's and B's spring, the share of
-    /// B's spring in the area rate [-], whether the overlap reached A's / B's depth.
-    pub el_pdot: Vec<f64>,
-    pub el_force: Vec<f64>,
-    pub el_spring: Vec<f64>,
-    pub el_share: Vec<[f64; 2]>,
-    /// Per element: rate of each spring's share [m^2/s] (0 when unloaded).
-    pub el_share_rate: Vec<[f64; 2]>,
-    pub el_frac: Vec<f64>,
-    pub el_depth: Vec<[bool; 2]>,
-    /// Whether `eval` fills `el_depth` (the run reads it at step ends only;
-    /// other evaluations leave it false).
+    /// Per element (`Model::elements` order).
+    pub el: Vec<ElementOut>,
+    /// Whether `eval` fills the elements' `depth` (the run reads it at step
+    /// ends only; other evaluations leave it false).
     pub want_depth: bool,
     /// Per zone of A: deformation area [m^2].
     pub zone_p_a: Vec<f64>,
@@ -102,6 +128,8 @@ pub struct Derived {
     boxes_b: Vec<(Vec2, Vec2)>,
     /// B's zones as half-planes when they are axis-aligned in B's frame.
     edges_b: Vec<Option<[AxisEdge; 4]>>,
+    /// Buffers of the clipping, reused.
+    clip_bufs: [Clipped; 2],
 }
 
 impl Derived {
@@ -109,13 +137,7 @@ impl Derived {
         let ne = m.elements.len();
         let (na, nb) = (m.a.zones.len(), m.b.zones.len());
         Derived {
-            el_pdot: vec![0.0; ne],
-            el_force: vec![0.0; ne],
-            el_spring: vec![0.0; ne],
-            el_share: vec![[0.0; 2]; ne],
-            el_share_rate: vec![[0.0; 2]; ne],
-            el_frac: vec![f64::NAN; ne],
-            el_depth: vec![[false; 2]; ne],
+            el: vec![ElementOut::unloaded(&[Memory::default(); 2], f64::NAN); ne],
             zone_p_a: vec![0.0; na],
             zone_p_b: vec![0.0; nb],
             zone_rate_b: vec![0.0; nb],
@@ -345,6 +367,7 @@ fn contact(
     mem: &Memories,
     rel: &Relative,
     want_depth: bool,
+    bufs: &mut [Clipped; 2],
 ) -> Option<Contact> {
     let el = &m.elements[e];
     let [ma, mb] = &mem.springs[e];
@@ -358,8 +381,11 @@ fn contact(
     }
     let zb = &m.b.zones[el.b];
     let ov = match geo.edges_b {
-        Some(edges) => clip_axis(geo.poly_a, geo.box_a, edges),
-        None => clip(geo.poly_a, &zb.corners),
+        Some(edges) => &bufs[clip_axis_into(geo.poly_a, geo.box_a, edges, bufs)],
+        None => {
+            bufs[0] = clip(geo.poly_a, &zb.corners);
+            &bufs[0]
+        }
     };
     let mo = ov.moments(&rel.field_a, &rel.field_b);
     let p = mo.area;
@@ -380,7 +406,7 @@ fn contact(
     // inside the other): B's outward side normal.
     let g = mo.normal_a;
     let gl = g.norm();
-    let normal = if gl > 1e-9 * ov_scale(&ov) {
+    let normal = if gl > 1e-9 * ov_scale(ov) {
         g.scale(-1.0 / gl)
     } else {
         m.b.face_normal
@@ -419,7 +445,7 @@ pub fn element_shares(
         box_b: d.boxes_b[el.b],
         edges_b: &d.edges_b[el.b],
     };
-    match contact(m, e, geo, mem, &rel, false) {
+    match contact(m, e, geo, mem, &rel, false, &mut [Clipped::default(); 2]) {
         Some(c) => {
             let share_a = c.split.share_rate_a();
             (
@@ -453,6 +479,7 @@ pub fn zone_area_b(m: &Model, y: &[f64], mem: &Memories, d: &Derived, j: usize) 
 
 fn zone_area_rel(m: &Model, rel: &Relative, mem: &Memories, d: &Derived, j: usize) -> f64 {
     let mut area = 0.0;
+    let mut bufs = [Clipped::default(); 2];
     for (e, el) in m.elements.iter().enumerate() {
         if el.b != j {
             continue;
@@ -464,7 +491,7 @@ fn zone_area_rel(m: &Model, rel: &Relative, mem: &Memories, d: &Derived, j: usiz
             box_b: d.boxes_b[el.b],
             edges_b: &d.edges_b[el.b],
         };
-        area += match contact(m, e, geo, mem, rel, false) {
+        area += match contact(m, e, geo, mem, rel, false, &mut bufs) {
             Some(c) => c.split.p_b,
             None => mem.springs[e][1].p_r,
         };
@@ -520,24 +547,32 @@ pub fn eval(
     let mut m_a = 0.0;
     let mut m_b = 0.0;
     let mut normal_sum = 0.0;
-    for (e, el) in m.elements.iter().enumerate() {
-        let [ma, mb] = &mem.springs[e];
-        d.el_depth[e] = [false, false];
-        d.el_pdot[e] = 0.0;
-        d.el_force[e] = 0.0;
-        d.el_spring[e] = 0.0;
-        d.el_frac[e] = mem.hints[e];
+    let Derived {
+        el: outs,
+        polys_a,
+        boxes_a,
+        boxes_b,
+        edges_b,
+        zone_p_a,
+        zone_p_b,
+        zone_rate_b,
+        zone_force_b,
+        want_depth,
+        clip_bufs,
+        ..
+    } = d;
+    for (e, (el, out)) in m.elements.iter().zip(outs.iter_mut()).enumerate() {
+        let springs = &mem.springs[e];
         let geo = PairGeom {
-            poly_a: &d.polys_a[el.a],
-            box_a: d.boxes_a[el.a],
-            box_b: d.boxes_b[el.b],
-            edges_b: &d.edges_b[el.b],
+            poly_a: &polys_a[el.a],
+            box_a: boxes_a[el.a],
+            box_b: boxes_b[el.b],
+            edges_b: &edges_b[el.b],
         };
-        let Some(c) = contact(m, e, geo, mem, &rel, d.want_depth) else {
-            d.el_share[e] = [ma.p_r, mb.p_r];
-            d.el_share_rate[e] = [0.0, 0.0];
-            d.zone_p_a[el.a] += ma.p_r;
-            d.zone_p_b[el.b] += mb.p_r;
+        let Some(c) = contact(m, e, geo, mem, &rel, *want_depth, clip_bufs) else {
+            *out = ElementOut::unloaded(springs, mem.hints[e]);
+            zone_p_a[el.a] += springs[0].p_r;
+            zone_p_b[el.b] += springs[1].p_r;
             continue;
         };
         let (split, p, pdot) = (c.split, c.area, c.rate);
@@ -560,17 +595,19 @@ pub fn eval(
         dy[idx::Q_ZONES + na + el.b] += spring_power * (1.0 - share_a);
         dy[idx::Q_VISC] += -(f_n - f_s) * v_n;
         dy[idx::Q_FRICTION] += -fric.dot(v_t);
-        d.el_pdot[e] = pdot;
-        d.el_force[e] = f_n;
-        d.el_spring[e] = f_s;
-        d.el_share[e] = [split.p_a, split.p_b];
-        d.el_share_rate[e] = [share_a * pdot, (1.0 - share_a) * pdot];
-        d.el_frac[e] = split.p_a / p;
-        d.el_depth[e] = c.depth;
-        d.zone_p_a[el.a] += split.p_a;
-        d.zone_p_b[el.b] += split.p_b;
-        d.zone_rate_b[el.b] += (1.0 - share_a) * pdot;
-        d.zone_force_b[el.b] += f_n;
+        *out = ElementOut {
+            pdot,
+            force: f_n,
+            spring: f_s,
+            share: [split.p_a, split.p_b],
+            share_rate: [share_a * pdot, (1.0 - share_a) * pdot],
+            frac: split.p_a / p,
+            depth: c.depth,
+        };
+        zone_p_a[el.a] += split.p_a;
+        zone_p_b[el.b] += split.p_b;
+        zone_rate_b[el.b] += (1.0 - share_a) * pdot;
+        zone_force_b[el.b] += f_n;
     }
     let f_a = sb.g(f_a);
     d.contact_force = f_a;
@@ -662,11 +699,12 @@ pub fn initial_state(m: &Model) -> Vec<f64> {
 /// paper's global rule holds the springs on their loading curves.
 pub fn commit(m: &Model, d: &Derived, mem: &mut Memories) {
     for (e, el) in m.elements.iter().enumerate() {
-        if d.el_spring[e] > 0.0 {
-            let [sa, sb] = d.el_share[e];
+        let out = &d.el[e];
+        if out.spring > 0.0 {
+            let [sa, sb] = out.share;
             m.a.zones[el.a].model.commit(sa, &mut mem.springs[e][0]);
             m.b.zones[el.b].model.commit(sb, &mut mem.springs[e][1]);
-            mem.hints[e] = d.el_frac[e];
+            mem.hints[e] = out.frac;
         }
     }
 }
@@ -679,16 +717,17 @@ pub fn commit(m: &Model, d: &Derived, mem: &mut Memories) {
 /// the split of the area rate between the springs) is ambiguous.
 pub fn commit_peaks(m: &Model, d: &Derived, mem: &mut Memories) {
     for (e, el) in m.elements.iter().enumerate() {
-        if d.el_spring[e] > 0.0 {
-            let [sa, sb] = d.el_share[e];
-            let [ra, rb] = d.el_share_rate[e];
+        let out = &d.el[e];
+        if out.spring > 0.0 {
+            let [sa, sb] = out.share;
+            let [ra, rb] = out.share_rate;
             if ra <= 0.0 {
                 m.a.zones[el.a].model.commit(sa, &mut mem.springs[e][0]);
             }
             if rb <= 0.0 {
                 m.b.zones[el.b].model.commit(sb, &mut mem.springs[e][1]);
             }
-            mem.hints[e] = d.el_frac[e];
+            mem.hints[e] = out.frac;
         }
     }
 }
@@ -745,9 +784,9 @@ mod tests {
             eval(&m, &y, &mem, false, &mut d, &mut dy);
             for e in 0..m.elements.len() {
                 let (share, rate) = element_shares(&m, &y, &mem, &d, e);
-                assert_eq!(share, d.el_share[e], "element {e}, state {step}");
-                assert_eq!(rate, d.el_share_rate[e], "element {e}, state {step}");
-                loaded += usize::from(d.el_spring[e] > 0.0);
+                assert_eq!(share, d.el[e].share, "element {e}, state {step}");
+                assert_eq!(rate, d.el[e].share_rate, "element {e}, state {step}");
+                loaded += usize::from(d.el[e].spring > 0.0);
             }
             for j in 0..m.b.zones.len() {
                 assert_eq!(zone_area_b(&m, &y, &mem, &d, j), d.zone_p_b[j], "zone {j}");

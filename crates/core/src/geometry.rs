@@ -247,13 +247,25 @@ pub fn axis_edges(b: &[Vec2; 4]) -> Option<[AxisEdge; 4]> {
 /// half-plane that holds the whole box is skipped without a test, and the
 /// points made on a clip line lie exactly on it. The same overlap, edge
 /// owners included, as [`clip`].
-pub fn clip_axis(a: &[Vec2; 4], (lo, hi): (Vec2, Vec2), b: &[AxisEdge; 4]) -> Clipped {
-    let mut buf = [Clipped::default(); 2];
+pub fn clip_axis(a: &[Vec2; 4], bbox_a: (Vec2, Vec2), b: &[AxisEdge; 4]) -> Clipped {
+    let mut bufs = [Clipped::default(); 2];
+    let k = clip_axis_into(a, bbox_a, b, &mut bufs);
+    bufs[k]
+}
+
+/// [`clip_axis`] into two reusable buffers, without clearing them: the
+/// overlap is left in `bufs[k]` for the `k` returned (`n == 0` when empty).
+pub fn clip_axis_into(
+    a: &[Vec2; 4],
+    (lo, hi): (Vec2, Vec2),
+    b: &[AxisEdge; 4],
+    bufs: &mut [Clipped; 2],
+) -> usize {
     let mut cur = 0;
-    buf[0].n = 4;
+    bufs[0].n = 4;
     for k in 0..4 {
-        buf[0].v[k] = a[k];
-        buf[0].owner[k] = Owner::A(k as u8);
+        bufs[0].v[k] = a[k];
+        bufs[0].owner[k] = Owner::A(k as u8);
     }
     for (m, e) in b.iter().enumerate() {
         let (blo, bhi) = if e.axis == 0 {
@@ -265,9 +277,10 @@ pub fn clip_axis(a: &[Vec2; 4], (lo, hi): (Vec2, Vec2), b: &[AxisEdge; 4]) -> Cl
             continue;
         }
         if (e.ge && bhi < e.bound) || (!e.ge && blo > e.bound) {
-            return Clipped::default();
+            bufs[cur].n = 0;
+            return cur;
         }
-        let [b0, b1] = &mut buf;
+        let [b0, b1] = &mut *bufs;
         let (src, dst) = if cur == 0 { (&*b0, b1) } else { (&*b1, b0) };
         let n = src.n;
         // Signed distance to the line, inside >= 0.
@@ -299,11 +312,11 @@ pub fn clip_axis(a: &[Vec2; 4], (lo, hi): (Vec2, Vec2), b: &[AxisEdge; 4]) -> Cl
             }
         }
         cur = 1 - cur;
-        if buf[cur].n == 0 {
-            return Clipped::default();
+        if bufs[cur].n == 0 {
+            return cur;
         }
     }
-    buf[cur]
+    cur
 }
 
 #[inline]

@@ -40,7 +40,7 @@ mod simulate;
 pub mod spec;
 pub mod test_models;
 
-pub use dynamics::{Derived, Memories, eval, initial_state, kinetic_energy, state_len};
+pub use dynamics::{Derived, ElementOut, Memories, eval, initial_state, kinetic_energy, state_len};
 pub use error::{SimError, SpecError};
 pub use model::{Body, Dummy, Element, Model, Solver, Station, Tyres, ZoneGeom};
 pub use simulate::{

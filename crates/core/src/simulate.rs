@@ -799,8 +799,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
     let mut prev_closing = com_closing(&y);
     // Step-start shares and share rates of every spring, to find a spring
     // that reached its peak inside a step.
-    let mut prev_share = w.d.el_share.clone();
-    let mut prev_share_rate = w.d.el_share_rate.clone();
+    let mut prev_el = w.d.el.clone();
     let mut peak_force = Peak::new(0.0, w.d.contact_force.norm());
     let mut prev = PrevStep {
         r: w.r.clone(),
@@ -948,9 +947,9 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             cands.clear();
             for e in 0..m.elements.len() {
                 for s in 0..2 {
-                    let (r0, r1) = (prev_share_rate[e][s], d.el_share_rate[e][s]);
+                    let (r0, r1) = (prev_el[e].share_rate[s], d.el[e].share_rate[s]);
                     let started_loading =
-                        r0 > 0.0 && prev_share[e][s] >= mem.springs[e][s].p_k * (1.0 - 1e-12);
+                        r0 > 0.0 && prev_el[e].share[s] >= mem.springs[e][s].p_k * (1.0 - 1e-12);
                     if started_loading && r1 < 0.0 {
                         cands.push((t0 + (t1 - t0) * r0 / (r0 - r1), e, s));
                         break;
@@ -963,11 +962,11 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             // (element, spring, share and rate at the bracket's end)
             let mut next = cands
                 .first()
-                .map(|c| (c.1, c.2, d.el_share[c.1][c.2], d.el_share_rate[c.1][c.2]));
+                .map(|c| (c.1, c.2, d.el[c.1].share[c.2], d.el[c.1].share_rate[c.2]));
             // Each pass moves the cut earlier; the count bounds the passes.
             let mut passes = cands.len();
             while let Some((e, s, v_end, f_end)) = next.take() {
-                let (v0, r0) = (prev_share[e][s], prev_share_rate[e][s]);
+                let (v0, r0) = (prev_el[e].share[s], prev_el[e].share_rate[s]);
                 // The Hermite cubic's peak is a first guess good to O(h^3).
                 let guess = hermite_peak(v0, r0, v_end, f_end, end.0 - t0)
                     .map_or(f64::NAN, |(th, _)| t0 + th * (end.0 - t0));
@@ -1108,7 +1107,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 tb,
                 tm,
                 vm,
-                1e-8,
+                1e-7,
             );
             peak_force.offer(ts, vs);
         }
@@ -1124,7 +1123,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             max_total_b = (total_b, t1, contour(m, d));
         }
         for (e, el) in m.elements.iter().enumerate() {
-            let [ha, hb] = d.el_depth[e];
+            let [ha, hb] = d.el[e].depth;
             if ha && !a_depth_warned[el.a] {
                 a_depth_warned[el.a] = true;
                 metrics.warnings.push(format!(
@@ -1176,8 +1175,8 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 if !switched {
                     // The paper's rule: every loaded spring turns to restitution now.
                     for (e, el) in m.elements.iter().enumerate() {
-                        if d.el_spring[e] > 0.0 {
-                            let [sa, sb] = d.el_share[e];
+                        if d.el[e].spring > 0.0 {
+                            let [sa, sb] = d.el[e].share;
                             mem.springs[e] = [
                                 m.a.zones[el.a].model.memory_at(sa),
                                 m.b.zones[el.b].model.memory_at(sb),
@@ -1190,8 +1189,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             }
             None => {}
         }
-        prev_share.copy_from_slice(&d.el_share);
-        prev_share_rate.copy_from_slice(&d.el_share_rate);
+        prev_el.copy_from_slice(&d.el);
         prev_gap = d.gap;
         prev_delta = d.delta;
         prev_normal = d.normal_sum;

@@ -31,7 +31,7 @@ fn force(c: &mut Criterion) {
     let mut d = Derived::new(&m);
     let mut dy = vec![0.0; y.len()];
     eval(&m, &y, &mem, false, &mut d, &mut dy);
-    let active = d.el_force.iter().filter(|f| **f > 0.0).count();
+    let active = d.el.iter().filter(|o| o.force > 0.0).count();
     c.bench_function(
         &format!("force evaluation, TZ1 at 20 ms ({active} active elements)"),
         |b| b.iter(|| eval(&m, black_box(&y), &mem, false, &mut d, &mut dy)),
