@@ -291,8 +291,8 @@ fn tyres(body: &Body, bs: &BodyState, mu: f64) -> (Vec2, f64, f64) {
     (force, moment, power)
 }
 
-/// Where A lies in B's body frame (origin at B's COG), and both bodies'
-/// velocity fields there. The contact geometry is worked in that frame: B's
+/// Where A lies in B's body frame (origin at B's COG), and A's velocity
+/// field relative to B's there. The contact geometry is worked in that frame: B's
 /// zones are fixed, axis-aligned rectangles there, so only A's move, B's
 /// bounding boxes are exact, and one rotation takes the resultant back to
 /// the global frame.
@@ -300,8 +300,8 @@ struct Relative {
     /// A's COG [m] and the cosine and sine of A's yaw relative to B.
     off: Vec2,
     rot: (f64, f64),
-    field_a: RigidField,
-    field_b: RigidField,
+    /// A's velocity field relative to B's.
+    field: RigidField,
 }
 
 impl Relative {
@@ -310,19 +310,20 @@ impl Relative {
         let (ca, sa_) = sa.cs;
         let (cb, sb_) = sb.cs;
         let off = sb.l(sa.pos - sb.pos);
+        let field_a = RigidField {
+            v0: sb.l(sa.vel),
+            center: off,
+            w: sa.w,
+        };
+        let field_b = RigidField {
+            v0: sb.l(sb.vel),
+            center: Vec2::ZERO,
+            w: sb.w,
+        };
         Relative {
             off,
             rot: (ca * cb + sa_ * sb_, sa_ * cb - ca * sb_),
-            field_a: RigidField {
-                v0: sb.l(sa.vel),
-                center: off,
-                w: sa.w,
-            },
-            field_b: RigidField {
-                v0: sb.l(sb.vel),
-                center: Vec2::ZERO,
-                w: sb.w,
-            },
+            field: field_a.minus(&field_b),
         }
     }
 
@@ -387,7 +388,7 @@ fn contact(
             &bufs[0]
         }
     };
-    let mo = ov.moments(&rel.field_a, &rel.field_b);
+    let mo = ov.moments(&rel.field);
     let p = mo.area;
     if p <= 0.0 || p <= ma.p_r + mb.p_r {
         return None;
@@ -577,7 +578,7 @@ pub fn eval(
         };
         let (split, p, pdot) = (c.split, c.area, c.rate);
         // All in B's frame: the centroid, the normal, the forces.
-        let v_rel = rel.field_a.at(c.centroid) - rel.field_b.at(c.centroid);
+        let v_rel = rel.field.at(c.centroid);
         let v_n = v_rel.dot(c.normal);
         let v_t = v_rel - c.normal.scale(v_n);
         let f_s = split.force;
@@ -737,11 +738,12 @@ mod tests {
     use super::*;
     use crate::spec::ZoneSpec;
     use crate::test_models::{linear_central, linear_elastic};
+    use broadside_zones::{CharacteristicSpec, ElasticShare};
 
     /// The closed-form model cut into several zones per car (A's front in
     /// four, B's side in five), A turned and off-centre, so that its zones
     /// overlap B's partly and at an angle.
-    fn zoned() -> Model {
+    fn zoned(characteristic: impl Fn(f64) -> CharacteristicSpec) -> Model {
         let mut spec = linear_central(1200.0, 1400.0, 2.0e6, 12.0);
         let zones = |n: usize, w: f64, k: f64| -> Vec<ZoneSpec> {
             (0..n)
@@ -751,7 +753,7 @@ mod tests {
                     depth_m: 0.5,
                     start_m: None,
                     stiffness_scale: 1.0 + 0.3 * i as f64,
-                    characteristic: linear_elastic(k),
+                    characteristic: characteristic(k),
                 })
                 .collect()
         };
@@ -765,22 +767,87 @@ mod tests {
         Model::from_spec(&spec).unwrap()
     }
 
-    #[test]
-    fn partial_evaluations_agree_with_the_full_one() {
-        let m = zoned();
-        let mem = Memories::new(&m);
-        let mut d = Derived::new(&m);
-        let mut dy = vec![0.0; state_len(&m)];
-        let y0 = initial_state(&m);
-        let mut loaded = 0;
-        // Car A pushed into B along its velocity, turned a little more each time.
-        for step in 1..8 {
+    /// Car A pushed into B along its velocity, turned a little more each time.
+    fn pushed_in(m: &Model) -> impl Iterator<Item = Vec<f64>> {
+        let y0 = initial_state(m);
+        (1..8).map(move |step| {
             let mut y = y0.clone();
             let s = step as f64;
             y[idx::X] += y0[idx::VX] * 0.004 * s;
             y[idx::Y] += y0[idx::VY] * 0.004 * s;
             y[idx::PSI] += 0.01 * s;
             y[idx::PER_CAR + idx::X] += 0.05 * s;
+            y
+        })
+    }
+
+    /// The paper's characteristic (a cubic loading curve, a parabola with
+    /// a 15 % elastic share on unloading) of stiffness about `k` [N/m^2].
+    fn paper(k: f64) -> CharacteristicSpec {
+        CharacteristicSpec::paper(20.0 * k, 0.0, k, ElasticShare::Ratio(0.15))
+    }
+
+    #[test]
+    fn committing_at_the_shares_keeps_the_forces() {
+        // Where a spring's memory is committed at its current share the
+        // unloading branch starts at the loading curve's force, so the
+        // motion's derivative is the same before and after the commit (the
+        // run relies on it at a spring's peak).
+        let m = zoned(paper);
+        let (mut d, mut d2) = (Derived::new(&m), Derived::new(&m));
+        let n = state_len(&m);
+        let (mut dy, mut dy2) = (vec![0.0; n], vec![0.0; n]);
+        let (mut loaded, mut sensitive) = (0, 0);
+        for y in pushed_in(&m) {
+            let mem = Memories::new(&m);
+            eval(&m, &y, &mem, false, &mut d, &mut dy);
+            let mut committed = mem.clone();
+            commit(&m, &d, &mut committed);
+            eval(&m, &y, &committed, false, &mut d2, &mut dy2);
+            let scale = dy[..idx::DYN].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let mut beyond = mem.clone();
+            for (e, el) in m.elements.iter().enumerate() {
+                if d.el[e].spring > 0.0 {
+                    let [sa, sb] = d.el[e].share;
+                    m.a.zones[el.a]
+                        .model
+                        .commit(1.05 * sa, &mut beyond.springs[e][0]);
+                    m.b.zones[el.b]
+                        .model
+                        .commit(1.05 * sb, &mut beyond.springs[e][1]);
+                }
+            }
+            let mut dy3 = vec![0.0; n];
+            eval(&m, &y, &beyond, false, &mut d2.clone(), &mut dy3);
+            let moved = (0..idx::DYN).any(|i| (dy[i] - dy3[i]).abs() > 1e-6 * scale);
+            sensitive += usize::from(moved);
+            for i in 0..idx::DYN {
+                assert!(
+                    (dy[i] - dy2[i]).abs() <= 1e-10 * scale,
+                    "state {i}: {} before the commit, {} after",
+                    dy[i],
+                    dy2[i]
+                );
+            }
+            for e in 0..m.elements.len() {
+                assert_eq!(d.el[e].spring > 0.0, d2.el[e].spring > 0.0);
+                loaded += usize::from(d.el[e].spring > 0.0);
+            }
+        }
+        assert!(loaded >= 10, "{loaded} loaded elements over the states");
+        // The check can fail: a memory committed 5 % beyond the shares puts
+        // the springs on their unloading branches, with other forces.
+        assert!(sensitive >= 5, "{sensitive} states");
+    }
+
+    #[test]
+    fn partial_evaluations_agree_with_the_full_one() {
+        let m = zoned(linear_elastic);
+        let mem = Memories::new(&m);
+        let mut d = Derived::new(&m);
+        let mut dy = vec![0.0; state_len(&m)];
+        let mut loaded = 0;
+        for (step, y) in pushed_in(&m).enumerate() {
             eval(&m, &y, &mem, false, &mut d, &mut dy);
             for e in 0..m.elements.len() {
                 let (share, rate) = element_shares(&m, &y, &mem, &d, e);

@@ -88,6 +88,15 @@ impl RigidField {
     pub fn at(&self, q: Vec2) -> Vec2 {
         self.v0 + (q - self.center).perp().scale(self.w)
     }
+
+    /// The field of `self` relative to `other` (`self - other`), itself rigid.
+    pub fn minus(&self, other: &RigidField) -> RigidField {
+        RigidField {
+            v0: self.at(Vec2::ZERO) - other.at(Vec2::ZERO),
+            center: Vec2::ZERO,
+            w: self.w - other.w,
+        }
+    }
 }
 
 /// What [`Clipped::moments`] finds.
@@ -283,12 +292,16 @@ pub fn clip_axis_into(
         let [b0, b1] = &mut *bufs;
         let (src, dst) = if cur == 0 { (&*b0, b1) } else { (&*b1, b0) };
         let n = src.n;
-        // Signed distance to the line, inside >= 0.
-        let mut sides = [0.0; MAX_VERTS];
-        for k in 0..n {
-            let c = if e.axis == 0 { src.v[k].x } else { src.v[k].y };
-            sides[k] = if e.ge { c - e.bound } else { e.bound - c };
-        }
+        // Signed distance to the line, inside >= 0: x - bound, bound - x,
+        // y - bound or bound - y (multiplying by 0 or +-1 is exact).
+        let (cx, cy) = match (e.axis, e.ge) {
+            (0, true) => (1.0, 0.0),
+            (0, false) => (-1.0, 0.0),
+            (_, true) => (0.0, 1.0),
+            (_, false) => (0.0, -1.0),
+        };
+        let c0 = if e.ge { -e.bound } else { e.bound };
+        let side = |v: Vec2| cx * v.x + cy * v.y + c0;
         let on_line = |p: Vec2, q: Vec2, t: f64| {
             if e.axis == 0 {
                 Vec2::new(e.bound, p.y + (q.y - p.y) * t)
@@ -296,21 +309,42 @@ pub fn clip_axis_into(
                 Vec2::new(p.x + (q.x - p.x) * t, e.bound)
             }
         };
-        dst.n = 0;
+        let mut sides = [0.0; MAX_VERTS];
         for k in 0..n {
-            let p = src.v[k];
+            sides[k] = side(src.v[k]);
+        }
+        // As `clip`, which drops a point that duplicates the vertex before
+        // it; here a point made on the line can only duplicate a vertex that
+        // lies exactly on the line (side 0), and those cases are taken apart
+        // instead of tested for.
+        let mut out = 0;
+        let mut put = |v: Vec2, o: Owner| {
+            if out < MAX_VERTS {
+                dst.v[out] = v;
+                dst.owner[out] = o;
+                out += 1;
+            }
+        };
+        for k in 0..n {
             let k1 = if k + 1 == n { 0 } else { k + 1 };
-            let q = src.v[k1];
+            let (p, q) = (src.v[k], src.v[k1]);
             let (sp, sq) = (sides[k], sides[k1]);
             if sp >= 0.0 {
-                push(dst, p, src.owner[k]);
-                if sq < 0.0 {
-                    push(dst, on_line(p, q, sp / (sp - sq)), Owner::B(m as u8));
+                if sq >= 0.0 {
+                    put(p, src.owner[k]);
+                } else if sp > 0.0 {
+                    put(p, src.owner[k]);
+                    put(on_line(p, q, sp / (sp - sq)), Owner::B(m as u8));
+                } else {
+                    // p on the line, q outside: the edge from p runs along the line.
+                    put(p, Owner::B(m as u8));
                 }
-            } else if sq >= 0.0 {
-                push(dst, on_line(p, q, sp / (sp - sq)), src.owner[k]);
+            } else if sq > 0.0 {
+                put(on_line(p, q, sp / (sp - sq)), src.owner[k]);
             }
+            // (sp < 0, sq == 0: q itself starts the rest, as its own vertex.)
         }
+        dst.n = out;
         cur = 1 - cur;
         if bufs[cur].n == 0 {
             return cur;
@@ -340,12 +374,14 @@ impl Clipped {
     /// Everything a contact element reads from its overlap, in one pass over
     /// the edges: area [m^2], centroid [m], the sum over A's edges of their
     /// outward normal times length [m] ([`edge_normal_sum`](Self::edge_normal_sum)),
-    /// and the area's rate [m^2/s] when A and B move with the rigid velocity
-    /// fields `va` and `vb`: the sum over the edges of their length times the
-    /// owner's velocity at the edge midpoint along the outward normal (exact
-    /// for rigid motion: the field is linear along an edge). Area 0 (and the
-    /// first vertex) when degenerate.
-    pub fn moments(&self, va: &RigidField, vb: &RigidField) -> Moments {
+    /// and the area's rate [m^2/s] when A moves relative to B with the rigid
+    /// velocity field `rel` (A's field less B's). The rate is the flux of
+    /// each polygon's own motion through its edges; a rigid field has no
+    /// divergence, so B's motion through the whole boundary adds nothing and
+    /// the rate is the flux of `rel` through A's edges: their length times
+    /// `rel` at the edge midpoint along the outward normal (exact: the field
+    /// is linear along an edge). Area 0 (and the first vertex) when degenerate.
+    pub fn moments(&self, rel: &RigidField) -> Moments {
         let mut out = Moments {
             area: 0.0,
             centroid: if self.n > 0 { self.v[0] } else { Vec2::ZERO },
@@ -366,14 +402,11 @@ impl Clipped {
             a2 += cr;
             cx += (pp.x + qq.x) * cr;
             cy += (pp.y + qq.y) * cr;
-            let e = q - p;
-            let nl = Vec2::new(e.y, -e.x);
-            let mid = (p + q).scale(0.5);
             if self.owner[k].is_a() {
+                let e = q - p;
+                let nl = Vec2::new(e.y, -e.x);
                 out.normal_a = out.normal_a + nl;
-                out.rate += va.at(mid).dot(nl);
-            } else {
-                out.rate += vb.at(mid).dot(nl);
+                out.rate += rel.at((p + q).scale(0.5)).dot(nl);
             }
         }
         if a2 > 0.0 {
@@ -475,7 +508,7 @@ mod tests {
         let a = rect(0.0, 0.0, 2.0, 1.0);
         let b = rect(1.5, -1.0, 3.0, 0.5);
         let c = clip(&a, &b);
-        let mo = c.moments(&STILL, &STILL);
+        let mo = c.moments(&STILL);
         let (area, cen) = (mo.area, mo.centroid);
         assert!((area - 0.25).abs() < 1e-14, "area {area}");
         assert!((cen.x - 1.75).abs() < 1e-14 && (cen.y - 0.25).abs() < 1e-14);
@@ -525,10 +558,7 @@ mod tests {
             for bb in [b, b_turned] {
                 let edges = axis_edges(&bb).expect("an axis-aligned rectangle");
                 let (g, f) = (clip(&a, &bb), clip_axis(&a, bbox(&a), &edges));
-                let (ga, fa) = (
-                    g.moments(&STILL, &STILL).area,
-                    f.moments(&STILL, &STILL).area,
-                );
+                let (ga, fa) = (g.moments(&STILL).area, f.moments(&STILL).area);
                 assert!((ga - fa).abs() <= 1e-12, "area {ga} vs {fa}");
                 if ga > 0.0 {
                     assert_eq!(g.n, f.n);
@@ -550,14 +580,12 @@ mod tests {
     fn disjoint_and_contained() {
         let a = rect(0.0, 0.0, 1.0, 1.0);
         assert_eq!(
-            clip(&a, &rect(2.0, 2.0, 3.0, 3.0))
-                .moments(&STILL, &STILL)
-                .area,
+            clip(&a, &rect(2.0, 2.0, 3.0, 3.0)).moments(&STILL).area,
             0.0
         );
         let inner = rect(0.25, 0.25, 0.5, 0.5);
         let c = clip(&inner, &a);
-        assert!((c.moments(&STILL, &STILL).area - 0.0625).abs() < 1e-15);
+        assert!((c.moments(&STILL).area - 0.0625).abs() < 1e-15);
         assert!(c.crossings().is_none());
     }
 
@@ -572,15 +600,15 @@ mod tests {
             let (s, c) = (w * t).sin_cos();
             b0.map(|p| pivot + (p - pivot).rotate(c, s) + vt.scale(t))
         };
-        let vb = RigidField {
-            v0: vt,
+        // A is still: its motion relative to B is B's, reversed.
+        let rel = RigidField {
+            v0: -vt,
             center: pivot,
-            w,
+            w: -w,
         };
-        let rate = clip(&a, &b0).moments(&STILL, &vb).rate;
+        let rate = clip(&a, &b0).moments(&rel).rate;
         let h = 1e-6;
-        let fd = (clip(&a, &at(h)).moments(&STILL, &STILL).area
-            - clip(&a, &at(-h)).moments(&STILL, &STILL).area)
+        let fd = (clip(&a, &at(h)).moments(&STILL).area - clip(&a, &at(-h)).moments(&STILL).area)
             / (2.0 * h);
         assert!(
             (rate - fd).abs() < 1e-7,

@@ -1166,8 +1166,8 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 recompute = true;
             }
             Some((_, 2)) => {
-                // A spring's peak: the memory was committed above.
-                recompute = true;
+                // A spring's peak: the memory was committed above; the
+                // derivative needs no new evaluation (below).
             }
             Some((_, _)) => {
                 metrics.end_of_compression_s = Some(t1);
@@ -1199,6 +1199,15 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             dynamics::eval(m, &y, &mem, door, &mut w.d, &mut f0);
             w.evals += 1;
             prev_gap = w.d.gap;
+        } else if cut.is_some() {
+            // Cut at a spring's peak: a characteristic is continuous where
+            // its memory is committed (the unloading branch starts at the
+            // peak's force), so the derivative at the cut, taken before the
+            // commit, is the one after it, up to the split's round-off in the
+            // motion; only the zone-energy split of the peaked element moves
+            // (its spring power is ~0 at the peak). Tested in
+            // `dynamics::tests::committing_at_the_shares_keeps_the_forces`.
+            f0.copy_from_slice(&w.dyi);
         } else {
             f0.copy_from_slice(&w.k[6]);
         }
