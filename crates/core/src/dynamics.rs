@@ -4,7 +4,7 @@
 use crate::geometry::{
     AxisEdge, Clipped, RigidField, Vec2, axis_edges, bbox, clip, clip_axis_into,
 };
-use crate::model::{Body, Model};
+use crate::model::{Body, Element, Model};
 use crate::spec::WheelState;
 use broadside_zones::{Hysteresis, Memory, Split, Zone, series_split};
 
@@ -233,6 +233,24 @@ fn ov_scale(ov: &crate::geometry::Clipped) -> f64 {
     }
 }
 
+/// `tanh(x)` to a few ulp, at a third of libm's cost where the smooth
+/// friction laws spend most calls (|x| between 0.5 and 20, where libm goes
+/// through `expm1` and a division): `1 - 2/(e^{2|x|} + 1)`, whose
+/// subtraction loses nothing there (the result is above 0.46). libm below
+/// (the series regime) and exactly +-1 from 19.5 on (where libm's result
+/// rounds to 1 too).
+#[inline]
+fn tanh(x: f64) -> f64 {
+    let a = x.abs();
+    if a < 0.55 {
+        x.tanh()
+    } else if a >= 19.5 {
+        1.0f64.copysign(x)
+    } else {
+        (1.0 - 2.0 / ((2.0 * a).exp() + 1.0)).copysign(x)
+    }
+}
+
 #[inline]
 fn tanh_ratio(v: f64, eps: f64) -> f64 {
     // tanh(|v|/eps)/|v|, finite at v = 0.
@@ -240,7 +258,7 @@ fn tanh_ratio(v: f64, eps: f64) -> f64 {
     if a < 1e-12 * eps {
         1.0 / eps
     } else {
-        (a / eps).tanh() / a
+        tanh(a / eps) / a
     }
 }
 
@@ -274,11 +292,11 @@ fn tyres(body: &Body, bs: &BodyState, mu: f64) -> (Vec2, f64, f64) {
                 // smoothly at mu N (a friction circle without a kink, so the
                 // integrator sees no corner).
                 let slip = vt / (vl * vl + t.v_eps * t.v_eps).sqrt();
-                let lon = -t.f_r * t.normal_n[k] * (vl / t.v_eps).tanh();
+                let lon = -t.f_r * t.normal_n[k] * tanh(vl / t.v_eps);
                 let demand = e_long.scale(lon) + e_lat.scale(-t.c_alpha * slip);
                 let dm = demand.norm();
                 if dm > 0.0 {
-                    demand.scale(cap * (dm / cap).tanh() / dm)
+                    demand.scale(cap * tanh(dm / cap) / dm)
                 } else {
                     demand
                 }
@@ -423,6 +441,41 @@ fn contact(
         } else {
             [false, false]
         },
+    })
+}
+
+/// A loaded element's normal force [N] (eq. 5: the spring force and the
+/// viscous term), and the relative velocity at its centroid along the normal
+/// and across it [m/s], in B's frame.
+#[inline]
+fn normal_force(el: &Element, rel: &Relative, c: &Contact) -> (f64, f64, Vec2) {
+    let v_rel = rel.field.at(c.centroid);
+    let v_n = v_rel.dot(c.normal);
+    let v_t = v_rel - c.normal.scale(v_n);
+    (
+        Zone::normal_force(c.split.force, el.damping_nspm, -v_n),
+        v_n,
+        v_t,
+    )
+}
+
+/// Whether any of the elements `elements` carries a normal force at `y`, as
+/// [`eval`] finds it, at the cost of those elements only (for the searches
+/// of the contact's start and end). `d` supplies B's zone boxes.
+pub fn any_loaded(m: &Model, y: &[f64], mem: &Memories, d: &Derived, elements: &[usize]) -> bool {
+    let rel = Relative::new(&BodyState::read(y, 0), &BodyState::read(y, 1));
+    let mut bufs = [Clipped::default(); 2];
+    elements.iter().any(|&e| {
+        let el = &m.elements[e];
+        let poly = rel.place(&m.a.zones[el.a].corners);
+        let geo = PairGeom {
+            poly_a: &poly,
+            box_a: bbox(&poly),
+            box_b: d.boxes_b[el.b],
+            edges_b: &d.edges_b[el.b],
+        };
+        contact(m, e, geo, mem, &rel, false, &mut bufs)
+            .is_some_and(|c| normal_force(el, &rel, &c).0 > 0.0)
     })
 }
 
@@ -578,11 +631,8 @@ pub fn eval(
         };
         let (split, p, pdot) = (c.split, c.area, c.rate);
         // All in B's frame: the centroid, the normal, the forces.
-        let v_rel = rel.field.at(c.centroid);
-        let v_n = v_rel.dot(c.normal);
-        let v_t = v_rel - c.normal.scale(v_n);
+        let (f_n, v_n, v_t) = normal_force(el, &rel, &c);
         let f_s = split.force;
-        let f_n = Zone::normal_force(f_s, el.damping_nspm, -v_n);
         let fric = v_t.scale(-m.mu_contact * f_n * tanh_ratio(v_t.norm(), m.v_eps_contact));
         let f = c.normal.scale(f_n) + fric;
         f_a = f_a + f;
@@ -785,6 +835,24 @@ mod tests {
     /// a 15 % elastic share on unloading) of stiffness about `k` [N/m^2].
     fn paper(k: f64) -> CharacteristicSpec {
         CharacteristicSpec::paper(20.0 * k, 0.0, k, ElasticShare::Ratio(0.15))
+    }
+
+    #[test]
+    fn tanh_agrees_with_libm() {
+        let mut worst = 0.0f64;
+        for i in -40_000..=40_000 {
+            let x = i as f64 * 6.1e-4; // -24.4 to 24.4, across every branch
+            let (ours, libm) = (tanh(x), x.tanh());
+            worst = worst.max((ours - libm).abs() / libm.abs().max(f64::MIN_POSITIVE));
+            assert_eq!(ours.signum(), libm.signum(), "{x}");
+        }
+        assert!(
+            worst <= 4.0 * f64::EPSILON,
+            "largest relative difference {worst:e}"
+        );
+        assert_eq!(tanh(0.0), 0.0);
+        assert_eq!(tanh(30.0), 1.0);
+        assert_eq!(tanh(-1e300), -1.0);
     }
 
     #[test]

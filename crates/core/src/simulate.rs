@@ -377,6 +377,8 @@ struct Work {
     probe: Probe,
     /// Spring-peak candidates of a step: secant estimate [s], element, spring.
     cands: Vec<(f64, usize, usize)>,
+    /// Elements whose contact may start or end inside a step.
+    cands_loaded: Vec<usize>,
     evals: u64,
 }
 
@@ -427,6 +429,23 @@ impl Probe {
         dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
         self.element_evals += 1;
         dynamics::element_shares(m, &self.y, mem, &self.d, e)
+    }
+
+    /// Whether any of `elements` carries a force on the dense output at `t`.
+    #[allow(clippy::too_many_arguments)]
+    fn any_loaded_at(
+        &mut self,
+        m: &Model,
+        r: &[Vec<f64>; 5],
+        t0: f64,
+        h: f64,
+        mem: &Memories,
+        elements: &[usize],
+        t: f64,
+    ) -> bool {
+        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
+        self.element_evals += 1;
+        dynamics::any_loaded(m, &self.y, mem, &self.d, elements)
     }
 
     /// B zone `j`'s deformation area [m^2] on the dense output at `t`, from
@@ -484,6 +503,7 @@ impl Work {
                 element_evals: 0,
             },
             cands: Vec::new(),
+            cands_loaded: Vec::new(),
             evals: 0,
         }
     }
@@ -1004,12 +1024,20 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         // Monitors that do not change the dynamics.
         {
             let Work {
-                r, probe, d, y1, ..
+                r,
+                probe,
+                d,
+                y1,
+                cands_loaded,
+                ..
             } = &mut w;
             let start = metrics.contact_start_s;
             if start.is_none() && d.normal_sum > 0.0 {
+                // The first element to touch is one of those loaded at the step end.
+                cands_loaded.clear();
+                cands_loaded.extend((0..m.elements.len()).filter(|&e| d.el[e].force > 0.0));
                 let tc = first_true(
-                    |tt| probe.at(m, r, t0, h, &mem, door, tt).normal_sum > 0.0,
+                    |tt| probe.any_loaded_at(m, r, t0, h, &mem, cands_loaded, tt),
                     t0,
                     t1,
                 );
@@ -1047,9 +1075,13 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 && prev_normal > 0.0
                 && d.normal_sum <= 0.0
             {
-                // The end of the (first) contact phase: delta-V and duration refer to it.
+                // The end of the (first) contact phase: delta-V and duration
+                // refer to it. The contact ends when the elements loaded at
+                // the step start are all unloaded.
+                cands_loaded.clear();
+                cands_loaded.extend((0..m.elements.len()).filter(|&e| prev_el[e].force > 0.0));
                 let tc = first_true(
-                    |tt| probe.at(m, r, t0, h, &mem, door, tt).normal_sum <= 0.0,
+                    |tt| !probe.any_loaded_at(m, r, t0, h, &mem, cands_loaded, tt),
                     t0,
                     t1,
                 );
