@@ -921,6 +921,8 @@ mod tests {
                 let (share, rate) = element_shares(&m, &y, &mem, &d, e);
                 assert_eq!(share, d.el[e].share, "element {e}, state {step}");
                 assert_eq!(rate, d.el[e].share_rate, "element {e}, state {step}");
+                let on = any_loaded(&m, &y, &mem, &d, &[e]);
+                assert_eq!(on, d.el[e].force > 0.0, "element {e}, state {step}");
                 loaded += usize::from(d.el[e].spring > 0.0);
             }
             for j in 0..m.b.zones.len() {
