@@ -459,6 +459,53 @@ fn normal_force(el: &Element, rel: &Relative, c: &Contact) -> (f64, f64, Vec2) {
     )
 }
 
+/// The force of a loaded element on A [N] and its parts, in B's frame.
+struct ElementForce {
+    /// The whole force, the normal force, the friction force.
+    f: Vec2,
+    f_n: f64,
+    fric: Vec2,
+    /// The relative velocity at the centroid along the normal and across it [m/s].
+    v_n: f64,
+    v_t: Vec2,
+}
+
+#[inline]
+fn element_force(m: &Model, el: &Element, rel: &Relative, c: &Contact) -> ElementForce {
+    let (f_n, v_n, v_t) = normal_force(el, rel, c);
+    let fric = v_t.scale(-m.mu_contact * f_n * tanh_ratio(v_t.norm(), m.v_eps_contact));
+    ElementForce {
+        f: c.normal.scale(f_n) + fric,
+        f_n,
+        fric,
+        v_n,
+        v_t,
+    }
+}
+
+/// The resultant contact force on A [N], global frame, at `y`, as [`eval`]
+/// finds it, without the rest of the derivative (for the search of its peak).
+/// `d` supplies B's zone boxes.
+pub fn contact_force(m: &Model, y: &[f64], mem: &Memories, d: &Derived) -> Vec2 {
+    let sb = BodyState::read(y, 1);
+    let rel = Relative::new(&BodyState::read(y, 0), &sb);
+    let polys: Vec<[Vec2; 4]> = m.a.zones.iter().map(|z| rel.place(&z.corners)).collect();
+    let mut bufs = [Clipped::default(); 2];
+    let mut f_a = Vec2::ZERO;
+    for (e, el) in m.elements.iter().enumerate() {
+        let geo = PairGeom {
+            poly_a: &polys[el.a],
+            box_a: bbox(&polys[el.a]),
+            box_b: d.boxes_b[el.b],
+            edges_b: &d.edges_b[el.b],
+        };
+        if let Some(c) = contact(m, e, geo, mem, &rel, false, &mut bufs) {
+            f_a = f_a + element_force(m, el, &rel, &c).f;
+        }
+    }
+    sb.g(f_a)
+}
+
 /// Whether any of the elements `elements` carries a normal force at `y`, as
 /// [`eval`] finds it, at the cost of those elements only (for the searches
 /// of the contact's start and end). `d` supplies B's zone boxes.
@@ -631,10 +678,14 @@ pub fn eval(
         };
         let (split, p, pdot) = (c.split, c.area, c.rate);
         // All in B's frame: the centroid, the normal, the forces.
-        let (f_n, v_n, v_t) = normal_force(el, &rel, &c);
+        let ElementForce {
+            f,
+            f_n,
+            fric,
+            v_n,
+            v_t,
+        } = element_force(m, el, &rel, &c);
         let f_s = split.force;
-        let fric = v_t.scale(-m.mu_contact * f_n * tanh_ratio(v_t.norm(), m.v_eps_contact));
-        let f = c.normal.scale(f_n) + fric;
         f_a = f_a + f;
         m_a += (c.centroid - rel.off).cross(f);
         m_b -= c.centroid.cross(f);

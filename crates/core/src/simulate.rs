@@ -218,10 +218,10 @@ impl Peak {
             best: (t, v),
         }
     }
-    /// Adds a step-end sample; returns the bracket `(t0, t1, v1, t2)` when
-    /// the middle one of the last three is a local maximum at least as high
-    /// as the best so far (the real peak lies in `(t0, t2)`).
-    fn push(&mut self, t: f64, v: f64) -> Option<(f64, f64, f64, f64)> {
+    /// Adds a step-end sample; returns the last three samples when the
+    /// middle one is a local maximum at least as high as the best so far
+    /// (the real peak lies between the outer two).
+    fn push(&mut self, t: f64, v: f64) -> Option<[(f64, f64); 3]> {
         self.last = [self.last[1], self.last[2], (t, v)];
         self.n += 1;
         let before = self.best.1;
@@ -230,7 +230,7 @@ impl Peak {
         }
         let [(t0, v0), (t1, v1), (t2, v2)] = self.last;
         (self.n >= 3 && v1 >= v0 && v1 >= v2 && v1 >= before && t1 > t0 && t2 > t1)
-            .then_some((t0, t1, v1, t2))
+            .then_some(self.last)
     }
     fn offer(&mut self, t: f64, v: f64) {
         if v > self.best.1 {
@@ -239,22 +239,21 @@ impl Peak {
     }
 }
 
-/// Brent's maximisation of `f` on `[a, b]` from the point `x` (where `f` is
-/// `fx`), to `tol` [s] in the abscissa : golden sections with parabolic steps.
+/// Brent's maximisation of `f` on `[a, b]` from the point `x` inside, to
+/// `tol` [s] in the abscissa: golden sections with parabolic steps. The
+/// values at the three points are known (`fa`, `fx`, `fb`), so the first
+/// step is the parabola through them.
 fn brent_max(
     mut f: impl FnMut(f64) -> f64,
-    a: f64,
-    b: f64,
-    x: f64,
-    fx: f64,
+    [(a, fa), (x, fx), (b, fb)]: [(f64, f64); 3],
     tol: f64,
 ) -> (f64, f64) {
     const C: f64 = 0.381_966_011_250_105_1;
     let (mut a, mut b) = (a, b);
-    let (mut x, mut w, mut v) = (x, x, x);
+    let (mut x, mut w, mut v) = (x, a, b);
     // Minimise g = -f.
-    let (mut gx, mut gw, mut gv) = (-fx, -fx, -fx);
-    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    let (mut gx, mut gw, mut gv) = (-fx, -fa, -fb);
+    let (mut d, mut e): (f64, f64) = (0.0, b - a);
     for _ in 0..60 {
         let xm = 0.5 * (a + b);
         let tol1 = tol + 1e-12 * x.abs();
@@ -429,6 +428,21 @@ impl Probe {
         dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
         self.element_evals += 1;
         dynamics::element_shares(m, &self.y, mem, &self.d, e)
+    }
+
+    /// The contact force's magnitude [N] on the dense output at `t`.
+    fn force_at(
+        &mut self,
+        m: &Model,
+        r: &[Vec<f64>; 5],
+        t0: f64,
+        h: f64,
+        mem: &Memories,
+        t: f64,
+    ) -> f64 {
+        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
+        self.element_evals += 1;
+        dynamics::contact_force(m, &self.y, mem, &self.d).norm()
     }
 
     /// Whether any of `elements` carries a force on the dense output at `t`.
@@ -1122,23 +1136,18 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         }
         // Peaks and flags at the step end.
         let d = &w.d;
-        if let Some((ta, tm, vm, tb)) = peak_force.push(t1, d.contact_force.norm()) {
-            // (ta, tm) is the previous step, (tm, tb) = (t0, t1) this one.
+        if let Some(three) = peak_force.push(t1, d.contact_force.norm()) {
+            // The first two samples span the previous step, the last two this one.
             let (r, probe) = (&w.r, &mut w.probe);
             let (ts, vs) = brent_max(
                 |tt| {
                     if tt <= t0 {
-                        probe.at(m, &prev.r, prev.t0, prev.h, &prev.mem, prev.door, tt)
+                        probe.force_at(m, &prev.r, prev.t0, prev.h, &prev.mem, tt)
                     } else {
-                        probe.at(m, r, t0, h, &mem, door, tt)
+                        probe.force_at(m, r, t0, h, &mem, tt)
                     }
-                    .contact_force
-                    .norm()
                 },
-                ta,
-                tb,
-                tm,
-                vm,
+                three,
                 1e-7,
             );
             peak_force.offer(ts, vs);
@@ -1428,10 +1437,21 @@ mod tests {
         // An asymmetric peak with a kink at 0.3 (the shape of a force whose
         // springs start unloading there).
         let f = |t: f64| if t < 0.3 { t } else { 0.3 - 4.0 * (t - 0.3) };
-        let (t, v) = brent_max(f, 0.0, 1.0, 0.2, f(0.2), 1e-10);
+        let (t, v) = brent_max(f, [(0.0, f(0.0)), (0.2, f(0.2)), (1.0, f(1.0))], 1e-10);
         assert!((t - 0.3).abs() < 1e-8 && (v - 0.3).abs() < 1e-8, "{t} {v}");
         let g = |t: f64| -(t - 0.123_456).powi(2);
-        let (t, _) = brent_max(g, 0.0, 1.0, 0.5, g(0.5), 1e-10);
+        let mut calls = 0;
+        let (t, _) = brent_max(
+            |t| {
+                calls += 1;
+                g(t)
+            },
+            [(0.0, g(0.0)), (0.5, g(0.5)), (1.0, g(1.0))],
+            1e-10,
+        );
         assert!((t - 0.123_456).abs() < 1e-8, "{t}");
+        // A parabola: the first step, through the three known points, lands
+        // on the peak, and a few more close the bracket around it.
+        assert!(calls <= 6, "{calls} calls");
     }
 }
