@@ -197,10 +197,12 @@ pub fn bench(a: &ScenarioArgs, n: usize) -> Result<()> {
     let cpu0 = cpu_seconds();
     let t0 = Instant::now();
     let mut evals = 0u64;
+    let mut partial = 0u64;
     let mut steps = 0u64;
     for _ in 0..n {
         let r = simulate(&model, RunOptions::default())?;
         evals += r.metrics.rhs_evaluations;
+        partial += r.metrics.partial_evaluations;
         steps += r.metrics.steps;
     }
     let secs = t0.elapsed().as_secs_f64();
@@ -220,8 +222,9 @@ pub fn bench(a: &ScenarioArgs, n: usize) -> Result<()> {
         );
     }
     println!(
-        "{:.0} RHS evaluations and {:.0} steps per run, {:.2} us per RHS evaluation (hip impact {:?} m/s)",
+        "{:.0} RHS evaluations (and {:.0} partial ones in the event searches) and {:.0} steps per run, {:.2} us of run time per RHS evaluation (hip impact {:?} m/s)",
         evals as f64 / n as f64,
+        partial as f64 / n as f64,
         steps as f64 / n as f64,
         secs / evals as f64 * 1e6,
         first.metrics.hip_impact_velocity_mps

@@ -388,3 +388,24 @@ fn a_collapsing_step_size_is_an_error_not_a_hang() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("step size collapsed"), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_prints_the_cost_of_a_run() {
+    let o = broadside(&["bench", "data/scenarios/tz1.toml", "-n", "5"], &root());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for what in [
+        "5 runs of data/scenarios/tz1.toml on one core",
+        "ms per run",
+        "runs/s per core",
+        "RHS evaluations",
+        "partial ones",
+        "steps per run",
+    ] {
+        assert!(stdout.contains(what), "bench output lacks {what}: {stdout}");
+    }
+    // The counts are the run's own: a run's metrics say the same.
+    let m = crate::common::run(&crate::common::model("tz1.toml", &[]), false).metrics;
+    let evals = format!("{} RHS evaluations", m.rhs_evaluations);
+    assert!(stdout.contains(&evals), "{evals} not in {stdout}");
+}

@@ -86,7 +86,12 @@ pub struct Metrics {
     /// Peak intrusion at the occupant station [m].
     pub peak_station_intrusion_m: f64,
     pub warnings: Vec<String>,
+    /// Full evaluations of the derivative.
     pub rhs_evaluations: u64,
+    /// Evaluations of a part of the forces in the event and peak searches
+    /// (one element, one zone, the station, the contact force alone), each
+    /// far cheaper than a full one; not in `rhs_evaluations`.
+    pub partial_evaluations: u64,
     pub steps: u64,
     pub rejected_steps: u64,
 }
@@ -387,7 +392,8 @@ struct Probe {
     dy: Vec<f64>,
     d: Derived,
     evals: u64,
-    /// Single-element evaluations (spring-peak searches), not in `evals`.
+    /// Partial evaluations (one element, one zone, the station, the contact
+    /// force), not in `evals`.
     element_evals: u64,
 }
 
@@ -809,6 +815,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
         peak_station_intrusion_m: 0.0,
         warnings: Vec::new(),
         rhs_evaluations: 0,
+        partial_evaluations: 0,
         steps: 0,
         rejected_steps: 0,
     };
@@ -1342,6 +1349,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             .push(format!("the door did not reach the hip within {t:.4} s"));
     }
     metrics.rhs_evaluations = w.evals + w.probe.evals;
+    metrics.partial_evaluations = w.probe.element_evals;
     Ok(RunOutput { metrics, history })
 }
 
