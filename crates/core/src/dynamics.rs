@@ -483,23 +483,37 @@ fn element_force(m: &Model, el: &Element, rel: &Relative, c: &Contact) -> Elemen
     }
 }
 
+/// Element `e`'s contact at the relative pose `rel`, on its own (the
+/// partial evaluations below): A's zone placed, its box, then [`contact`].
+fn contact_alone(
+    m: &Model,
+    rel: &Relative,
+    mem: &Memories,
+    d: &Derived,
+    e: usize,
+    bufs: &mut [Clipped; 2],
+) -> Option<Contact> {
+    let el = &m.elements[e];
+    let poly = rel.place(&m.a.zones[el.a].corners);
+    let geo = PairGeom {
+        poly_a: &poly,
+        box_a: bbox(&poly),
+        box_b: d.boxes_b[el.b],
+        edges_b: &d.edges_b[el.b],
+    };
+    contact(m, e, geo, mem, rel, false, bufs)
+}
+
 /// The resultant contact force on A [N], global frame, at `y`, as [`eval`]
 /// finds it, without the rest of the derivative (for the search of its peak).
 /// `d` supplies B's zone boxes.
 pub fn contact_force(m: &Model, y: &[f64], mem: &Memories, d: &Derived) -> Vec2 {
     let sb = BodyState::read(y, 1);
     let rel = Relative::new(&BodyState::read(y, 0), &sb);
-    let polys: Vec<[Vec2; 4]> = m.a.zones.iter().map(|z| rel.place(&z.corners)).collect();
     let mut bufs = [Clipped::default(); 2];
     let mut f_a = Vec2::ZERO;
     for (e, el) in m.elements.iter().enumerate() {
-        let geo = PairGeom {
-            poly_a: &polys[el.a],
-            box_a: bbox(&polys[el.a]),
-            box_b: d.boxes_b[el.b],
-            edges_b: &d.edges_b[el.b],
-        };
-        if let Some(c) = contact(m, e, geo, mem, &rel, false, &mut bufs) {
+        if let Some(c) = contact_alone(m, &rel, mem, d, e, &mut bufs) {
             f_a = f_a + element_force(m, el, &rel, &c).f;
         }
     }
@@ -513,16 +527,8 @@ pub fn any_loaded(m: &Model, y: &[f64], mem: &Memories, d: &Derived, elements: &
     let rel = Relative::new(&BodyState::read(y, 0), &BodyState::read(y, 1));
     let mut bufs = [Clipped::default(); 2];
     elements.iter().any(|&e| {
-        let el = &m.elements[e];
-        let poly = rel.place(&m.a.zones[el.a].corners);
-        let geo = PairGeom {
-            poly_a: &poly,
-            box_a: bbox(&poly),
-            box_b: d.boxes_b[el.b],
-            edges_b: &d.edges_b[el.b],
-        };
-        contact(m, e, geo, mem, &rel, false, &mut bufs)
-            .is_some_and(|c| normal_force(el, &rel, &c).0 > 0.0)
+        contact_alone(m, &rel, mem, d, e, &mut bufs)
+            .is_some_and(|c| normal_force(&m.elements[e], &rel, &c).0 > 0.0)
     })
 }
 
@@ -538,15 +544,7 @@ pub fn element_shares(
     e: usize,
 ) -> ([f64; 2], [f64; 2]) {
     let rel = Relative::new(&BodyState::read(y, 0), &BodyState::read(y, 1));
-    let el = &m.elements[e];
-    let poly = rel.place(&m.a.zones[el.a].corners);
-    let geo = PairGeom {
-        poly_a: &poly,
-        box_a: bbox(&poly),
-        box_b: d.boxes_b[el.b],
-        edges_b: &d.edges_b[el.b],
-    };
-    match contact(m, e, geo, mem, &rel, false, &mut [Clipped::default(); 2]) {
+    match contact_alone(m, &rel, mem, d, e, &mut [Clipped::default(); 2]) {
         Some(c) => {
             let share_a = c.split.share_rate_a();
             (
@@ -585,14 +583,7 @@ fn zone_area_rel(m: &Model, rel: &Relative, mem: &Memories, d: &Derived, j: usiz
         if el.b != j {
             continue;
         }
-        let poly = rel.place(&m.a.zones[el.a].corners);
-        let geo = PairGeom {
-            poly_a: &poly,
-            box_a: bbox(&poly),
-            box_b: d.boxes_b[el.b],
-            edges_b: &d.edges_b[el.b],
-        };
-        area += match contact(m, e, geo, mem, rel, false, &mut bufs) {
+        area += match contact_alone(m, rel, mem, d, e, &mut bufs) {
             Some(c) => c.split.p_b,
             None => mem.springs[e][1].p_r,
         };

@@ -417,89 +417,20 @@ impl Probe {
 }
 
 impl Probe {
-    /// Element `e`'s spring shares [m^2] and their rates [m^2/s] on the
-    /// dense output at `t`, at the cost of that one element.
-    #[allow(clippy::too_many_arguments)]
-    fn element_at(
+    /// A partial evaluation `f(y, d)` on the dense output at `t`, `y`
+    /// holding the mechanical states (all the contact reads) and `d` B's zone
+    /// boxes.
+    fn partial<T>(
         &mut self,
-        m: &Model,
         r: &[Vec<f64>; 5],
         t0: f64,
         h: f64,
-        mem: &Memories,
-        e: usize,
         t: f64,
-    ) -> ([f64; 2], [f64; 2]) {
-        // The contact reads only the mechanical states.
+        f: impl FnOnce(&[f64], &Derived) -> T,
+    ) -> T {
         dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
         self.element_evals += 1;
-        dynamics::element_shares(m, &self.y, mem, &self.d, e)
-    }
-
-    /// The contact force's magnitude [N] on the dense output at `t`.
-    fn force_at(
-        &mut self,
-        m: &Model,
-        r: &[Vec<f64>; 5],
-        t0: f64,
-        h: f64,
-        mem: &Memories,
-        t: f64,
-    ) -> f64 {
-        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
-        self.element_evals += 1;
-        dynamics::contact_force(m, &self.y, mem, &self.d).norm()
-    }
-
-    /// Whether any of `elements` carries a force on the dense output at `t`.
-    #[allow(clippy::too_many_arguments)]
-    fn any_loaded_at(
-        &mut self,
-        m: &Model,
-        r: &[Vec<f64>; 5],
-        t0: f64,
-        h: f64,
-        mem: &Memories,
-        elements: &[usize],
-        t: f64,
-    ) -> bool {
-        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
-        self.element_evals += 1;
-        dynamics::any_loaded(m, &self.y, mem, &self.d, elements)
-    }
-
-    /// B zone `j`'s deformation area [m^2] on the dense output at `t`, from
-    /// that zone's elements only.
-    #[allow(clippy::too_many_arguments)]
-    fn zone_at(
-        &mut self,
-        m: &Model,
-        r: &[Vec<f64>; 5],
-        t0: f64,
-        h: f64,
-        mem: &Memories,
-        j: usize,
-        t: f64,
-    ) -> f64 {
-        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
-        self.element_evals += 1;
-        dynamics::zone_area_b(m, &self.y, mem, &self.d, j)
-    }
-
-    /// The station's intrusion [m] and the door-to-hip gap [m] on the dense
-    /// output at `t`, from the station's zones only.
-    fn station_at(
-        &mut self,
-        m: &Model,
-        r: &[Vec<f64>; 5],
-        t0: f64,
-        h: f64,
-        mem: &Memories,
-        t: f64,
-    ) -> (f64, f64) {
-        dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
-        self.element_evals += 1;
-        dynamics::station_gap(m, &self.y, mem, &self.d)
+        f(&self.y, &self.d)
     }
 }
 
@@ -944,7 +875,11 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             } = &mut w;
             if !door && prev_gap > 0.0 && d.gap <= 0.0 {
                 let tc = root(
-                    |tt| probe.station_at(m, r, t0, h, &mem, tt).1,
+                    |tt| {
+                        probe
+                            .partial(r, t0, h, tt, |y, d| dynamics::station_gap(m, y, &mem, d))
+                            .1
+                    },
                     t0,
                     prev_gap,
                     t1,
@@ -1012,7 +947,13 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 let guess = hermite_peak(v0, r0, v_end, f_end, end.0 - t0)
                     .map_or(f64::NAN, |(th, _)| t0 + th * (end.0 - t0));
                 let tc = root(
-                    |tt| probe.element_at(m, r, t0, h, &mem, e, tt).1[s],
+                    |tt| {
+                        probe
+                            .partial(r, t0, h, tt, |y, d| {
+                                dynamics::element_shares(m, y, &mem, d, e)
+                            })
+                            .1[s]
+                    },
                     t0,
                     r0,
                     end.0,
@@ -1025,7 +966,9 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 passes -= 1;
                 if passes > 0 {
                     next = cands.iter().filter(|c| Some(c.1) != end.1).find_map(|c| {
-                        let (share, rate) = probe.element_at(m, r, t0, h, &mem, c.1, tc);
+                        let (share, rate) = probe.partial(r, t0, h, tc, |y, d| {
+                            dynamics::element_shares(m, y, &mem, d, c.1)
+                        });
                         (rate[c.2] < 0.0).then_some((c.1, c.2, share[c.2], rate[c.2]))
                     });
                 }
@@ -1058,7 +1001,11 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 cands_loaded.clear();
                 cands_loaded.extend((0..m.elements.len()).filter(|&e| d.el[e].force > 0.0));
                 let tc = first_true(
-                    |tt| probe.any_loaded_at(m, r, t0, h, &mem, cands_loaded, tt),
+                    |tt| {
+                        probe.partial(r, t0, h, tt, |y, d| {
+                            dynamics::any_loaded(m, y, &mem, d, cands_loaded)
+                        })
+                    },
                     t0,
                     t1,
                 );
@@ -1067,7 +1014,12 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             let t_first = metrics.contact_start_s.unwrap_or(0.0);
             if prev_delta < thr && d.delta >= thr && metrics.time_to_200mm_s.is_none() {
                 let tc = root(
-                    |tt| probe.station_at(m, r, t0, h, &mem, tt).0 - thr,
+                    |tt| {
+                        probe
+                            .partial(r, t0, h, tt, |y, d| dynamics::station_gap(m, y, &mem, d))
+                            .0
+                            - thr
+                    },
                     t0,
                     prev_delta - thr,
                     t1,
@@ -1081,7 +1033,12 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 let c1 = d.zone_p_b[j] / wj;
                 if prev_zone_c[j] < thr && c1 >= thr && metrics.zones[j].time_to_200mm_s.is_none() {
                     let tc = root(
-                        |tt| probe.zone_at(m, r, t0, h, &mem, j, tt) / wj - thr,
+                        |tt| {
+                            probe.partial(r, t0, h, tt, |y, d| {
+                                dynamics::zone_area_b(m, y, &mem, d, j)
+                            }) / wj
+                                - thr
+                        },
                         t0,
                         prev_zone_c[j] - thr,
                         t1,
@@ -1102,7 +1059,11 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 cands_loaded.clear();
                 cands_loaded.extend((0..m.elements.len()).filter(|&e| prev_el[e].force > 0.0));
                 let tc = first_true(
-                    |tt| !probe.any_loaded_at(m, r, t0, h, &mem, cands_loaded, tt),
+                    |tt| {
+                        !probe.partial(r, t0, h, tt, |y, d| {
+                            dynamics::any_loaded(m, y, &mem, d, cands_loaded)
+                        })
+                    },
                     t0,
                     t1,
                 );
@@ -1148,11 +1109,14 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             let (r, probe) = (&w.r, &mut w.probe);
             let (ts, vs) = brent_max(
                 |tt| {
-                    if tt <= t0 {
-                        probe.force_at(m, &prev.r, prev.t0, prev.h, &prev.mem, tt)
+                    let (r, t0, h, mem) = if tt <= t0 {
+                        (&prev.r, prev.t0, prev.h, &prev.mem)
                     } else {
-                        probe.force_at(m, r, t0, h, &mem, tt)
-                    }
+                        (&*r, t0, h, &mem)
+                    };
+                    probe.partial(r, t0, h, tt, |y, d| {
+                        dynamics::contact_force(m, y, mem, d).norm()
+                    })
                 },
                 three,
                 1e-7,
