@@ -213,6 +213,32 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, FrameError> {
         })
 }
 
+/// Read the columns `names` of a Parquet file (those it has, in its order);
+/// the error names the file.
+pub fn read_parquet_columns(path: &Path, names: &[String]) -> Result<DataFrame, FrameError> {
+    let f = File::open(path).map_err(|source| FrameError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    let mut reader = ParquetReader::new(f);
+    let schema = reader.schema().map_err(|e| FrameError::Polars {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let have: Vec<String> = schema
+        .iter_names()
+        .filter(|n| names.iter().any(|m| m == n.as_str()))
+        .map(|n| n.to_string())
+        .collect();
+    reader
+        .with_columns(Some(have))
+        .finish()
+        .map_err(|e| FrameError::Polars {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })
+}
+
 /// A float column of a frame as a vector (nulls as NaN); the error names file and column.
 pub fn column_f64(df: &DataFrame, name: &str, file: &Path) -> Result<Vec<f64>, FrameError> {
     let err = |message: String| FrameError::Column {

@@ -4,13 +4,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use broadside_frames::study::{Table, Values};
+use broadside_frames::study::{Frame, Table, Values};
 use serde_json::json;
 
 use crate::file::{ColumnRole, RankBy};
-use crate::{
-    Bootstrap, Design, RunError, RunReport, Study, correlation_sensitivity, sobol_indices,
-};
+use crate::sensitivity::correlation_sensitivity_columns;
+use crate::{Bootstrap, RunError, RunReport, Study, sobol_indices};
 
 /// One ranked layout.
 #[derive(Clone, Debug)]
@@ -23,48 +22,139 @@ pub struct Ranked {
     pub sample: usize,
 }
 
-/// The columns of the runs table that [`rank`], the sensitivity analysis and
-/// [`write_outputs`] read: the ids, the status, the factors, the objective,
-/// the constraints' quantities and the sensitivity outputs. A study keeps
-/// only these in memory (about 16 bytes per value), the rest stays on disk.
-pub fn analysis_columns(study: &Study) -> Vec<String> {
-    let mut v: Vec<String> = ["sample_id", "layout_id", "status", "depth_reached"]
-        .into_iter()
-        .map(String::from)
-        .collect();
-    v.extend(study.columns.iter().map(|c| c.key.clone()));
-    v.push(study.file.objective.output.clone());
-    v.push("peak_station_intrusion_m".into());
-    v.push("peak_contact_force_n".into());
+/// The metric columns of the runs table that [`rank`] and the sensitivity
+/// analysis read besides the status flags: the objective, the constraints'
+/// quantities and the sensitivity outputs (sorted, once each).
+pub fn analysis_outputs(study: &Study) -> Vec<String> {
+    let mut v = vec![
+        study.file.objective.output.clone(),
+        "peak_station_intrusion_m".into(),
+        "peak_contact_force_n".into(),
+    ];
     v.extend(study.file.sensitivity.outputs.iter().cloned());
     v.sort();
     v.dedup();
     v
 }
 
-fn col(runs: &Table, name: &str) -> Vec<f64> {
-    runs.f64s(name)
-        .unwrap_or_else(|| vec![f64::NAN; runs.height()])
+/// What the ranking and the sensitivity analysis read of the finished runs,
+/// a row per sample in id order: the flags and [`analysis_outputs`] as
+/// plain vectors (a byte a flag, 8 bytes a value; the factor values are
+/// the study's design). Everything else stays in `runs.parquet`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AnalysisRuns {
+    /// Sample id of the first row: row `r` is sample `first_id + r`.
+    pub first_id: usize,
+    /// `status == "ok"`, one per row.
+    pub ok: Vec<bool>,
+    /// `depth_reached` (a null as false), one per row.
+    pub depth_reached: Vec<bool>,
+    /// Names of [`AnalysisRuns::values`].
+    pub names: Vec<String>,
+    /// One column per name, one value per row (a null or a missing column as NaN).
+    pub values: Vec<Vec<f64>>,
+}
+
+impl AnalysisRuns {
+    /// No rows yet; the first row will be sample `first_id`.
+    pub fn new(study: &Study, first_id: usize) -> Self {
+        Self::with_outputs(analysis_outputs(study), first_id)
+    }
+
+    /// No rows yet, keeping the columns `names` besides the flags.
+    pub fn with_outputs(names: Vec<String>, first_id: usize) -> Self {
+        AnalysisRuns {
+            first_id,
+            ok: Vec::new(),
+            depth_reached: Vec::new(),
+            values: vec![Vec::new(); names.len()],
+            names,
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.ok.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ok.is_empty()
+    }
+
+    /// Sample id of row `r`.
+    pub fn id(&self, r: usize) -> usize {
+        self.first_id + r
+    }
+
+    /// Room for `additional` more rows (no reallocation while they are appended).
+    pub fn reserve(&mut self, additional: usize) {
+        self.ok.reserve_exact(additional);
+        self.depth_reached.reserve_exact(additional);
+        self.values
+            .iter_mut()
+            .for_each(|v| v.reserve_exact(additional));
+    }
+
+    /// The column `name` (NaN for every row if it is not one of [`AnalysisRuns::names`]).
+    pub fn column(&self, name: &str) -> std::borrow::Cow<'_, [f64]> {
+        match self.names.iter().position(|n| n == name) {
+            Some(k) => std::borrow::Cow::Borrowed(&self.values[k]),
+            None => std::borrow::Cow::Owned(vec![f64::NAN; self.len()]),
+        }
+    }
+
+    /// Appends the rows of a runs table whose sample ids follow on from
+    /// the rows held (`first_id + len`, `+ 1`, ...); returns false, adding
+    /// nothing, if they do not (a run is missing or out of order).
+    pub fn append(&mut self, t: &Table) -> bool {
+        let h = t.height();
+        let ids = t.u64s("sample_id").unwrap_or_default();
+        let next = self.id(self.len()) as u64;
+        if ids.len() != h || ids.iter().enumerate().any(|(k, &i)| i != next + k as u64) {
+            return false;
+        }
+        match t.get("status") {
+            Some(Values::Str(s)) => self.ok.extend(s.iter().map(|s| s == "ok")),
+            _ => self.ok.extend(std::iter::repeat_n(false, h)),
+        }
+        match t.get("depth_reached") {
+            Some(Values::Bool(b)) => self
+                .depth_reached
+                .extend(b.iter().map(|b| b.unwrap_or(false))),
+            _ => self.depth_reached.extend(std::iter::repeat_n(false, h)),
+        }
+        for (n, v) in self.names.iter().zip(self.values.iter_mut()) {
+            match t.f64s(n) {
+                Some(c) => v.extend_from_slice(&c),
+                None => v.extend(std::iter::repeat_n(f64::NAN, h)),
+            }
+        }
+        true
+    }
+}
+
+/// The columns of the runs table that [`AnalysisRuns::append`] reads.
+pub fn analysis_columns(study: &Study) -> Vec<String> {
+    let mut v: Vec<String> = ["sample_id", "status", "depth_reached"]
+        .into_iter()
+        .map(String::from)
+        .collect();
+    v.extend(analysis_outputs(study));
+    v
 }
 
 /// Layouts best first: constraints met, then smallest objective, then
 /// smallest cost, then layout id.
 // One index runs over several parallel columns of the runs table.
 #[allow(clippy::needless_range_loop)]
-pub fn rank(study: &Study, runs: &Table) -> Vec<Ranked> {
-    let ids = runs.u64s("sample_id").unwrap_or_default();
-    let layout = runs.u64s("layout_id").unwrap_or_default();
-    let ok: Vec<bool> = match runs.get("status") {
-        Some(Values::Str(s)) => s.iter().map(|s| s == "ok").collect(),
-        _ => vec![false; ids.len()],
-    };
-    let obj = col(runs, &study.file.objective.output);
-    let intr = col(runs, "peak_station_intrusion_m");
-    let force = col(runs, "peak_contact_force_n");
-    let depth: Vec<bool> = match runs.get("depth_reached") {
-        Some(Values::Bool(b)) => b.iter().map(|b| b.unwrap_or(false)).collect(),
-        _ => vec![false; ids.len()],
-    };
+pub fn rank(study: &Study, runs: &AnalysisRuns) -> Vec<Ranked> {
+    let n = runs.len();
+    let layout = |r: usize| study.layout_id(runs.id(r));
+    let ok = &runs.ok;
+    let obj = runs.column(&study.file.objective.output);
+    let intr = runs.column("peak_station_intrusion_m");
+    let force = runs.column("peak_contact_force_n");
+    let depth = &runs.depth_reached;
     let c = &study.file.constraints;
     let mean = study
         .file
@@ -73,10 +163,10 @@ pub fn rank(study: &Study, runs: &Table) -> Vec<Ranked> {
         .is_some_and(|c| c.rank_by == RankBy::Mean);
     let mut out: Vec<Ranked> = Vec::new();
     let mut r = 0;
-    while r < ids.len() {
-        let l = layout[r];
+    while r < n {
+        let l = layout(r);
         let mut e = r;
-        while e < ids.len() && layout[e] == l {
+        while e < n && layout(e) == l {
             e += 1;
         }
         let mut values = Vec::new();
@@ -109,7 +199,7 @@ pub fn rank(study: &Study, runs: &Table) -> Vec<Ranked> {
         } else {
             values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         };
-        let sample = ids[r] as usize;
+        let sample = runs.id(r);
         out.push(Ranked {
             layout_id: l,
             objective,
@@ -138,42 +228,25 @@ fn layout_columns(study: &Study) -> Vec<usize> {
 }
 
 /// `ranking.parquet` / `ranking.csv`.
-pub fn ranking_table(study: &Study, ranked: &[Ranked]) -> Table {
-    let mut t = Table::new();
-    t.push(
-        "rank",
-        Values::U64((1..=ranked.len() as u64).map(Some).collect()),
-    );
-    t.push(
-        "layout_id",
-        Values::U64(ranked.iter().map(|r| Some(r.layout_id)).collect()),
-    );
-    t.push(
+pub fn ranking_table(study: &Study, ranked: &[Ranked]) -> Frame {
+    let mut t = Frame::new();
+    t.u64("rank", (1..=ranked.len() as u64).collect());
+    t.u64("layout_id", ranked.iter().map(|r| r.layout_id).collect());
+    t.opt_f64(
         "objective_mps",
-        Values::F64(
-            ranked
-                .iter()
-                .map(|r| r.objective.is_finite().then_some(r.objective))
-                .collect(),
-        ),
+        ranked
+            .iter()
+            .map(|r| r.objective.is_finite().then_some(r.objective)),
     );
-    t.push(
+    t.bool(
         "constraints_met",
-        Values::Bool(ranked.iter().map(|r| Some(r.constraints_met)).collect()),
+        ranked.iter().map(|r| r.constraints_met).collect(),
     );
-    t.push(
-        "cost",
-        Values::F64(ranked.iter().map(|r| Some(r.cost)).collect()),
-    );
+    t.f64("cost", ranked.iter().map(|r| r.cost).collect());
     for c in layout_columns(study) {
-        t.push(
-            study.columns[c].key.clone(),
-            Values::F64(
-                ranked
-                    .iter()
-                    .map(|r| Some(study.row(r.sample)[c]))
-                    .collect(),
-            ),
+        t.f64(
+            &study.columns[c].key,
+            ranked.iter().map(|r| study.row(r.sample)[c]).collect(),
         );
     }
     t
@@ -195,7 +268,7 @@ pub struct SensRow {
 /// of the composition, which the others fix, and constant columns); Sobol
 /// indices on the hypercube columns of a Saltelli design. Analyses that
 /// cannot be done (too few ok runs, a constant output) are noted.
-pub fn sensitivity(study: &Study, runs: &Table) -> (Vec<SensRow>, Vec<String>) {
+pub fn sensitivity(study: &Study, runs: &AnalysisRuns) -> (Vec<SensRow>, Vec<String>) {
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     let s = &study.file.sensitivity;
@@ -204,35 +277,32 @@ pub fn sensitivity(study: &Study, runs: &Table) -> (Vec<SensRow>, Vec<String>) {
         confidence: s.confidence,
         seed: study.file.seed,
     };
-    let n = runs.height();
+    let n = runs.len();
+    // The factor values of row `r` are the design's (the runs table holds copies).
+    let x = |r: usize, c: usize| study.row(runs.id(r))[c];
     let last_width = study
         .columns
         .iter()
         .rposition(|c| matches!(c.role, ColumnRole::Width { .. }));
     let factor_cols: Vec<usize> = (0..study.columns.len())
         .filter(|&c| Some(c) != last_width)
-        .filter(|&c| {
-            let v = col(runs, &study.columns[c].key);
-            v.iter().any(|x| *x != v[0])
-        })
+        .filter(|&c| (0..n).any(|r| x(r, c) != x(0, c)))
         .collect();
     for out in &s.outputs {
-        let y = col(runs, out);
+        let y = runs.column(out);
         if !factor_cols.is_empty() {
-            let mut x = Vec::with_capacity(n * factor_cols.len());
-            let cols: Vec<Vec<f64>> = factor_cols
-                .iter()
-                .map(|&c| col(runs, &study.columns[c].key))
+            // Column-major, usable rows only: what the analysis works on,
+            // without a row-major copy of the design first.
+            let usable: Vec<usize> = (0..n)
+                .filter(|&r| y[r].is_finite() && factor_cols.iter().all(|&c| x(r, c).is_finite()))
                 .collect();
-            for i in 0..n {
-                for c in &cols {
-                    x.push(c[i]);
-                }
-            }
-            match Design::new(n, factor_cols.len(), x)
-                .map_err(|e| e.to_string())
-                .and_then(|d| correlation_sensitivity(&d, &y, &boot).map_err(|e| e.to_string()))
-            {
+            let mut cols: Vec<Vec<f64>> = factor_cols
+                .iter()
+                .map(|&c| usable.iter().map(|&r| x(r, c)).collect())
+                .collect();
+            cols.push(usable.iter().map(|&r| y[r]).collect());
+            drop(usable);
+            match correlation_sensitivity_columns(cols, n, &boot) {
                 Ok(rep) => {
                     for f in &rep.factors {
                         let name = study.columns[factor_cols[f.factor]].key.clone();
@@ -311,22 +381,24 @@ pub fn sensitivity_table(rows: &[SensRow]) -> Table {
 /// Write ranking, sensitivity and `study.json` into `out`; returns the summary to print.
 pub fn write_outputs(
     study: &Study,
-    runs: &Table,
+    runs: &AnalysisRuns,
     out: &Path,
     report: Option<&RunReport>,
     wall_s: f64,
 ) -> Result<String, RunError> {
-    let ranked = rank(study, runs);
-    let rt = ranking_table(study, &ranked);
-    rt.write_parquet(&out.join("ranking.parquet"))?;
-    rt.write_csv(&out.join("ranking.csv"))?;
+    let mut ranked = rank(study, runs);
+    let n_layouts = ranked.len();
+    let mut rt = ranking_table(study, &ranked).finish()?;
+    broadside_frames::write_parquet(&mut rt, &out.join("ranking.parquet"))?;
+    broadside_frames::write_csv(&mut rt, &out.join("ranking.csv"))?;
+    drop(rt);
+    // The summary prints the best five; the rest is in the files.
+    ranked.truncate(5);
+    ranked.shrink_to_fit();
     let (sens, notes) = sensitivity(study, runs);
     sensitivity_table(&sens).write_parquet(&out.join("sensitivity.parquet"))?;
-    let ok = match runs.get("status") {
-        Some(Values::Str(s)) => s.iter().filter(|s| *s == "ok").count(),
-        _ => 0,
-    };
-    let failed = runs.height() - ok;
+    let ok = runs.ok.iter().filter(|&&o| o).count();
+    let failed = runs.len() - ok;
     let throughput = report.map_or(0.0, |r| r.throughput);
     let j = json!({
         "name": study.file.name,
@@ -335,7 +407,7 @@ pub fn write_outputs(
         "study": study.file,
         "columns": study.columns.iter().map(|c| c.key.clone()).collect::<Vec<_>>(),
         "samples": study.n_samples,
-        "layouts": ranked.len(),
+        "layouts": n_layouts,
         "design_quality": study.quality.map(|q| json!({
             "min_distance": q.min_distance, "cd2": q.cd2, "max_abs_correlation": q.max_abs_correlation,
         })),

@@ -306,8 +306,6 @@ pub struct Study {
     /// Every sample, in factor units: `values[i * columns.len() + c]`.
     pub values: Vec<f64>,
     pub n_samples: usize,
-    /// Layout of each sample (= sample id unless crossed).
-    pub layout: Vec<u64>,
     /// The hypercube behind the design (unit cube), for quality and Sobol.
     pub unit: Option<Design>,
     pub quality: Option<Quality>,
@@ -855,7 +853,6 @@ impl Study {
         let n_samples = layouts * per;
         let nc = columns.len();
         let mut values = vec![0.0; n_samples * nc];
-        let mut layout = Vec::with_capacity(n_samples);
         let mut w = vec![0.0; composition.as_ref().map_or(0, |c| c.1.len())];
         for l in 0..layouts {
             if let Some((comp, _, first)) = &composition {
@@ -866,7 +863,6 @@ impl Study {
             #[allow(clippy::needless_range_loop)]
             for s in 0..per {
                 let i = l * per + s;
-                layout.push(l as u64);
                 for (c, f) in columns.iter().enumerate() {
                     values[i * nc + c] = match f.role {
                         ColumnRole::Range { col, lo, hi, log } => {
@@ -886,10 +882,6 @@ impl Study {
                 }
             }
         }
-        if cross_levels.is_empty() {
-            // Not crossed: layout id = sample id.
-            debug_assert!(layout.iter().enumerate().all(|(i, &l)| l == i as u64));
-        }
         let tree_text = toml::to_string(&tree).unwrap_or_default();
         let hash = hash_of(&[text.as_bytes(), tree_text.as_bytes()]);
         Ok(Study {
@@ -902,7 +894,6 @@ impl Study {
             columns,
             values,
             n_samples,
-            layout,
             unit,
             quality,
             saltelli: salt,
@@ -979,6 +970,12 @@ impl Study {
     /// Number of speeds each layout is run at (1 unless crossed).
     pub fn per_layout(&self) -> usize {
         self.file.cross.as_ref().map_or(1, |c| c.levels.len())
+    }
+
+    /// Layout of sample `i` (= `i` unless crossed: the crossed levels of a
+    /// layout are consecutive samples).
+    pub fn layout_id(&self, i: usize) -> u64 {
+        (i / self.per_layout().max(1)) as u64
     }
 }
 

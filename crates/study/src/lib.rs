@@ -72,7 +72,8 @@ mod sensitivity;
 mod simplex;
 
 pub use analysis::{
-    Ranked, SensRow, analysis_columns, rank, ranking_table, sensitivity_table, write_outputs,
+    AnalysisRuns, Ranked, SensRow, analysis_columns, analysis_outputs, rank, ranking_table,
+    sensitivity_table, write_outputs,
 };
 pub use error::RunError;
 pub use file::{

@@ -21,11 +21,11 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use broadside_core::{Metrics, RunOptions, simulate};
-use broadside_frames::study::{MetricColumns, Table, Values};
+use broadside_frames::study::{Frame, MetricColumns, Table, Values};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::{RunError, Study};
+use crate::{AnalysisRuns, RunError, Study};
 
 /// How progress is shown.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -72,11 +72,10 @@ pub struct RunReport {
     /// Runs per second of this call.
     pub throughput: f64,
     pub threads: usize,
-    /// The columns of the finished runs (sorted by sample id) that the
-    /// ranking and the sensitivity analysis read ([`crate::analysis_columns`]);
-    /// every column is in the runs file on disk.
+    /// What the ranking and the sensitivity analysis read of the finished
+    /// runs (sorted by sample id); every column is in the runs file on disk.
     #[serde(skip)]
-    pub runs: Option<Table>,
+    pub runs: Option<AnalysisRuns>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -109,9 +108,22 @@ pub fn design_table(study: &Study, ids: &[usize]) -> Table {
     }
     t.push(
         "layout_id",
-        Values::U64(ids.iter().map(|&i| Some(study.layout[i])).collect()),
+        Values::U64(ids.iter().map(|&i| Some(study.layout_id(i))).collect()),
     );
     t
+}
+
+/// `design.parquet`: [`design_table`] of every sample, built as compact
+/// columns (the same bytes).
+fn write_design(study: &Study, path: &Path) -> Result<(), RunError> {
+    let n = study.n_samples;
+    let mut f = Frame::new();
+    f.u64("sample_id", (0..n as u64).collect());
+    for (c, col) in study.columns.iter().enumerate() {
+        f.f64(&col.key, (0..n).map(|i| study.row(i)[c]).collect());
+    }
+    f.u64("layout_id", (0..n).map(|i| study.layout_id(i)).collect());
+    Ok(f.write_parquet(path)?)
 }
 
 /// One run of sample `i`: its metrics, or why it failed.
@@ -175,33 +187,35 @@ fn chunk_first_id(p: &Path) -> Option<u64> {
 }
 
 /// Streams tables of rows sorted by sample id into one Parquet file, and
-/// keeps the analysis columns of every row: besides those (a few columns
-/// per row), memory holds one input table and one row group.
+/// keeps what the analysis reads of every row ([`AnalysisRuns`], a few
+/// values per row): besides those, memory holds one input table and one
+/// row group.
 struct SortedSink {
     writer: broadside_frames::study::TableWriter,
-    keep: Vec<String>,
-    kept: Table,
+    kept: AnalysisRuns,
+    /// False once a row's id did not follow the previous one.
+    contiguous: bool,
     template: Option<Table>,
     last_id: Option<u64>,
-    expected_rows: usize,
 }
 
 impl SortedSink {
-    fn new(path: &Path, keep: Vec<String>, expected_rows: usize) -> Self {
+    /// `kept` holds no rows yet; `expected_rows` are to come.
+    fn new(path: &Path, mut kept: AnalysisRuns, expected_rows: usize) -> Self {
+        kept.reserve(expected_rows);
         SortedSink {
             writer: broadside_frames::study::TableWriter::create(path),
-            keep,
-            kept: Table::new(),
+            kept,
+            contiguous: true,
             template: None,
             last_id: None,
-            expected_rows,
         }
     }
 
     /// Adds a table sorted by sample id; rows at or below the last id
     /// written are dropped (a duplicate). Returns false (adding nothing)
     /// when the table starts below the last id, i.e. the inputs interleave.
-    fn push(&mut self, t: &Table) -> Result<bool, RunError> {
+    fn push(&mut self, t: Table) -> Result<bool, RunError> {
         let ids = t.u64s("sample_id").unwrap_or_default();
         if let (Some(last), Some(&first)) = (self.last_id, ids.first())
             && first < last
@@ -212,7 +226,7 @@ impl SortedSink {
             .filter(|&i| self.last_id.is_none_or(|l| ids[i] > l) && (i == 0 || ids[i] > ids[i - 1]))
             .collect();
         let t = if rows.len() == ids.len() {
-            t.clone()
+            t
         } else {
             t.take(&rows)
         };
@@ -220,12 +234,9 @@ impl SortedSink {
             self.template = Some(t.empty_like());
         }
         self.writer.write(&t)?;
-        let first = self.kept.names.is_empty();
-        self.kept.append(&t.select(&self.keep))?;
-        if first {
-            // The kept columns end up with one row per expected run.
-            self.kept
-                .reserve(self.expected_rows.saturating_sub(self.kept.height()));
+        if self.contiguous && !self.kept.append(&t) {
+            // A run is missing: `finish` counts the rows and refuses.
+            self.contiguous = false;
         }
         if let Some(&l) = ids.last() {
             self.last_id = Some(self.last_id.map_or(l, |x| x.max(l)));
@@ -233,11 +244,12 @@ impl SortedSink {
         Ok(true)
     }
 
-    /// Finishes the file; returns its row count and the kept columns.
-    fn finish(self, empty: &Table) -> Result<(usize, Table), RunError> {
+    /// Finishes the file; returns its row count and the kept columns (none
+    /// unless the rows were consecutive samples from the first one expected).
+    fn finish(self, empty: &Table) -> Result<(usize, Option<AnalysisRuns>), RunError> {
         let template = self.template.unwrap_or_else(|| empty.clone());
         let n = self.writer.finish(&template)?;
-        Ok((n, self.kept))
+        Ok((n, self.contiguous.then_some(self.kept)))
     }
 }
 
@@ -256,23 +268,56 @@ fn sorted_unique(t: &Table) -> Table {
 /// sample order, one file in memory at a time when their id ranges follow
 /// each other (the runner's chunks and a study's shards do); otherwise
 /// (files from runs with different block layouts) by a sort in memory.
+/// The rows must be samples `range`: returns what the analysis reads of
+/// them, or (the file removed) why not.
 fn write_sorted(
     files: &[PathBuf],
     path: &Path,
-    keep: Vec<String>,
+    study: &Study,
+    range: std::ops::Range<usize>,
+    (dir, what): (&Path, &str),
+) -> Result<AnalysisRuns, RunError> {
+    let empty = runs_table(study, Vec::new())?;
+    let kept = AnalysisRuns::new(study, range.start);
+    let (rows, runs) = sink_sorted(files, path, kept, &empty, range.len())?;
+    match runs {
+        Some(runs) if rows == range.len() && runs.len() == rows => Ok(runs),
+        _ => {
+            let _ = std::fs::remove_file(path);
+            Err(RunError::Refused {
+                dir: dir.to_path_buf(),
+                message: if rows == range.len() {
+                    format!(
+                        "the {what} hold runs other than samples {}..{}",
+                        range.start, range.end
+                    )
+                } else {
+                    format!("the {what} hold {rows} runs, expected {}", range.len())
+                },
+            })
+        }
+    }
+}
+
+/// [`write_sorted`] before its checks: the rows written, and `kept` (empty)
+/// with those rows appended if their ids follow on from its `first_id`.
+fn sink_sorted(
+    files: &[PathBuf],
+    path: &Path,
+    kept: AnalysisRuns,
     empty: &Table,
     expected_rows: usize,
-) -> Result<(usize, Table), RunError> {
-    let mut sink = SortedSink::new(path, keep.clone(), expected_rows);
+) -> Result<(usize, Option<AnalysisRuns>), RunError> {
+    let mut sink = SortedSink::new(path, kept.clone(), expected_rows);
     for f in files {
-        if !sink.push(&Table::read_parquet(f)?)? {
+        if !sink.push(Table::read_parquet(f)?)? {
             drop(sink);
             let mut all = Table::new();
             for f in files {
                 all.append(&Table::read_parquet(f)?)?;
             }
-            let mut sink = SortedSink::new(path, keep, expected_rows);
-            sink.push(&sorted_unique(&all))?;
+            let mut sink = SortedSink::new(path, kept, expected_rows);
+            sink.push(sorted_unique(&all))?;
             return sink.finish(empty);
         }
     }
@@ -363,8 +408,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         });
     }
     check_manifest(study, out, cfg.fresh, cfg.shard)?;
-    let all: Vec<usize> = (0..study.n_samples).collect();
-    design_table(study, &all).write_parquet(&out.join("design.parquet"))?;
+    write_design(study, &out.join("design.parquet"))?;
 
     let range = shard_range(study.n_samples, cfg.shard);
     let (chunk_dir, shard_file) = match cfg.shard {
@@ -398,7 +442,20 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         && f.exists()
     {
         report.skipped = range.len();
-        report.runs = Some(Table::read_parquet(f)?.select(&crate::analysis_columns(study)));
+        let mut runs = AnalysisRuns::new(study, range.start);
+        let t = Table::read_parquet_columns(f, &crate::analysis_columns(study))?;
+        if !runs.append(&t) {
+            return Err(RunError::Refused {
+                dir: out.clone(),
+                message: format!(
+                    "{} does not hold the runs {}..{} in order",
+                    f.display(),
+                    range.start,
+                    range.end
+                ),
+            });
+        }
+        report.runs = Some(runs);
         report.wall_s = t0.elapsed().as_secs_f64();
         return Ok(report);
     }
@@ -407,7 +464,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     let done: BTreeSet<u64> = {
         let mut s = BTreeSet::new();
         for f in &files {
-            let t = Table::read_parquet(f)?;
+            let t = Table::read_parquet_columns(f, &["sample_id".to_string()])?;
             s.extend(t.u64s("sample_id").unwrap_or_default());
         }
         s
@@ -493,21 +550,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     let mut files = chunk_files(&chunk_dir)?;
     files.sort_by_key(|p| chunk_first_id(p));
     let target = shard_file.unwrap_or_else(|| out.join("runs.parquet"));
-    let empty = runs_table(study, Vec::new())?;
-    let (rows, runs) = write_sorted(
-        &files,
-        &target,
-        crate::analysis_columns(study),
-        &empty,
-        range.len(),
-    )?;
-    if rows != range.len() {
-        let _ = std::fs::remove_file(&target);
-        return Err(RunError::Refused {
-            dir: chunk_dir.clone(),
-            message: format!("the chunks hold {rows} runs, expected {}", range.len()),
-        });
-    }
+    let runs = write_sorted(&files, &target, study, range, (&chunk_dir, "chunks"))?;
     report.runs = Some(runs);
     report.wall_s = t0.elapsed().as_secs_f64();
     report.throughput = if run_secs > 0.0 {
@@ -522,7 +565,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
 /// `shards/shard-K-of-N.parquet` files) into `out`'s `runs.parquet`: the
 /// same table one machine writes. Returns the study (from the manifest) and
 /// the runs.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Study, Table), RunError> {
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Study, AnalysisRuns), RunError> {
     let first = dirs.first().ok_or_else(|| RunError::Refused {
         dir: out.to_path_buf(),
         message: "merge needs at least one folder".into(),
@@ -603,26 +646,17 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Study, Table), RunError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
     let files: Vec<PathBuf> = shards.iter().map(|s| s.2.clone()).collect();
     let target = out.join("runs.parquet");
-    let empty = runs_table(&study, Vec::new())?;
-    let (rows, runs) = write_sorted(
+    let runs = write_sorted(
         &files,
         &target,
-        crate::analysis_columns(&study),
-        &empty,
-        study.n_samples,
+        &study,
+        0..study.n_samples,
+        (first, "shards"),
     )?;
-    if rows != study.n_samples {
-        let _ = std::fs::remove_file(&target);
-        return Err(RunError::Refused {
-            dir: first.clone(),
-            message: format!("the shards hold {rows} runs, expected {}", study.n_samples),
-        });
-    }
     if out != first.as_path() {
         std::fs::copy(&mpath, out.join("manifest.json")).map_err(io(out))?;
     }
-    let ids: Vec<usize> = (0..study.n_samples).collect();
-    design_table(&study, &ids).write_parquet(&out.join("design.parquet"))?;
+    write_design(&study, &out.join("design.parquet"))?;
     Ok((study, runs))
 }
 
@@ -733,8 +767,9 @@ mod tests {
             rows(ids).write_parquet(&p).unwrap();
             p
         };
-        let keep = vec!["sample_id".to_string(), "x_m".to_string()];
+        let kept = AnalysisRuns::with_outputs(vec!["x_m".to_string()], 0);
         let empty = rows(&[]);
+        let x_m: Vec<f64> = (0..9).map(|i| i as f64 / 8.0).collect();
         let all: Vec<u64> = (0..9).collect();
         // Consecutive ranges (the runner's blocks), one with a duplicate row.
         let ordered = [
@@ -743,10 +778,12 @@ mod tests {
             file("c.parquet", &[6, 7, 8]),
         ];
         let out = dir.join("ordered.parquet");
-        let (n, kept) = write_sorted(&ordered, &out, keep.clone(), &empty, 9).unwrap();
+        let (n, got) = sink_sorted(&ordered, &out, kept.clone(), &empty, 9).unwrap();
         assert_eq!(n, 9);
         assert_eq!(Table::read_parquet(&out).unwrap(), rows(&all));
-        assert_eq!(kept, rows(&all).select(&keep));
+        let got = got.expect("consecutive ids");
+        assert_eq!(got.values, vec![x_m.clone()]);
+        assert_eq!(got.ok, vec![false; 9], "no status column: not ok");
         // Interleaved ranges (chunks of another block layout): sorted in memory.
         let interleaved = [
             file("d.parquet", &[0, 4, 8]),
@@ -754,10 +791,14 @@ mod tests {
             file("f.parquet", &[5, 6, 7, 8]),
         ];
         let out2 = dir.join("interleaved.parquet");
-        let (n, kept) = write_sorted(&interleaved, &out2, keep.clone(), &empty, 9).unwrap();
+        let (n, got) = sink_sorted(&interleaved, &out2, kept.clone(), &empty, 9).unwrap();
         assert_eq!(n, 9);
         assert_eq!(Table::read_parquet(&out2).unwrap(), rows(&all));
-        assert_eq!(kept.u64s("sample_id").unwrap(), all);
+        assert_eq!(got.expect("consecutive ids").values, vec![x_m]);
+        // A missing id: the rows are written, but nothing is kept.
+        let gap = [file("g.parquet", &[0, 1, 2]), file("h.parquet", &[4, 5])];
+        let (n, got) = sink_sorted(&gap, &dir.join("gap.parquet"), kept, &empty, 5).unwrap();
+        assert_eq!((n, got), (5, None));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -204,13 +204,6 @@ pub fn correlation_sensitivity(
     let rows: Vec<usize> = (0..x.n)
         .filter(|&i| y[i].is_finite() && x.row(i).iter().all(|v| v.is_finite()))
         .collect();
-    let used = rows.len();
-    if used < d + 3 {
-        return Err(StudyError::TooFewSamples {
-            usable: used,
-            needed: d + 3,
-        });
-    }
     // Columns: factors 0..d, then the output.
     let cols: Vec<Vec<f64>> = (0..=d)
         .map(|j| {
@@ -219,6 +212,39 @@ pub fn correlation_sensitivity(
                 .collect()
         })
         .collect();
+    correlation_sensitivity_columns(cols, x.n, bootstrap)
+}
+
+/// [`correlation_sensitivity`] of the usable rows already gathered by
+/// column: `cols` holds the `d` factor columns, then the output, all finite
+/// and of one length; `n` is the number of rows before the unusable ones
+/// were dropped.
+///
+/// Memory: besides `cols`, a rank column per column while the point
+/// estimate is taken, then per bootstrap worker the resample's row indices
+/// and its ranks (4 bytes each per row and column): no copy of a resample's
+/// values.
+pub(crate) fn correlation_sensitivity_columns(
+    cols: Vec<Vec<f64>>,
+    n: usize,
+    bootstrap: &Bootstrap,
+) -> Result<CorrelationReport, StudyError> {
+    bootstrap.validate()?;
+    let d = cols.len() - 1;
+    let used = cols[0].len();
+    if used < d + 3 {
+        return Err(StudyError::TooFewSamples {
+            usable: used,
+            needed: d + 3,
+        });
+    }
+    if u32::try_from(2 * used + 1).is_err() {
+        return Err(StudyError::ShapeMismatch {
+            what: "rows of a correlation analysis (at most 2^31 - 1)",
+            expected: (u32::MAX / 2) as usize,
+            found: used,
+        });
+    }
     for (j, c) in cols.iter().enumerate() {
         let first = c[0];
         if c.iter().all(|&v| v == first) {
@@ -229,26 +255,27 @@ pub fn correlation_sensitivity(
             });
         }
     }
-    let linear = regression(&cols)?;
-    let ranked: Vec<Vec<f64>> = cols.iter().map(|c| ranks(c)).collect();
-    let rank = regression(&ranked)?;
+    let all: Vec<u32> = (0..used as u32).collect();
+    let linear = regression_of(d + 1, used, |j, k| cols[j][k])?;
+    let rank = {
+        let ranked: Vec<Vec<u32>> = cols.iter().map(|c| ranks2(c, &all)).collect();
+        regression_of(d + 1, used, |j, k| half(ranked[j][k]))?
+    };
+    drop(all);
 
     let replicates: Vec<(Vec<f64>, Vec<f64>)> = (0..bootstrap.resamples)
         .into_par_iter()
         .map(|b| {
             let mut rng = Rng::stream(bootstrap.seed, b as u64);
-            let pick: Vec<usize> = (0..used).map(|_| rng.below(used)).collect();
-            let mut resampled: Vec<Vec<f64>> = cols
-                .iter()
-                .map(|c| pick.iter().map(|&i| c[i]).collect())
-                .collect();
+            let pick: Vec<u32> = (0..used).map(|_| rng.below(used) as u32).collect();
+            // Resample position `k` is row `pick[k]`: the fits read the
+            // columns through `pick` rather than from a copy.
+            let src = regression_of(d + 1, used, |j, k| cols[j][pick[k] as usize])
+                .map_or(vec![f64::NAN; d], |r| r.src);
+            let ranked: Vec<Vec<u32>> = cols.iter().map(|c| ranks2(c, &pick)).collect();
             drop(pick);
-            let src = regression(&resampled).map_or(vec![f64::NAN; d], |r| r.src);
-            // Ranked in place, a column at a time (one copy of the resample).
-            for c in resampled.iter_mut() {
-                *c = ranks(c);
-            }
-            let prcc = regression(&resampled).map_or(vec![f64::NAN; d], |r| r.partial);
+            let prcc = regression_of(d + 1, used, |j, k| half(ranked[j][k]))
+                .map_or(vec![f64::NAN; d], |r| r.partial);
             (prcc, src)
         })
         .collect();
@@ -261,7 +288,7 @@ pub fn correlation_sensitivity(
         .collect();
     Ok(CorrelationReport {
         samples_used: used,
-        samples_dropped: x.n - used,
+        samples_dropped: n - used,
         r_squared: linear.r_squared,
         rank_r_squared: rank.r_squared,
         factors,
@@ -277,25 +304,34 @@ struct Regression {
     r_squared: f64,
 }
 
+/// [`regression_of`] of columns held as vectors.
+#[cfg(test)]
+fn regression(cols: &[Vec<f64>]) -> Result<Regression, StudyError> {
+    regression_of(cols.len(), cols[0].len(), |j, k| cols[j][k])
+}
+
 /// Least squares of the standardised last column on the standardised other
 /// columns, through the correlation matrix: `C_xx beta = c_xy`,
 /// `R^2 = beta . c_xy`, and the partial correlation of factor `i` is
 /// `beta_i / sqrt(beta_i^2 + (1 - R^2) [C_xx^-1]_ii)` (the precision-matrix
-/// formula, written so that it stays finite as `R^2 -> 1`).
-fn regression(cols: &[Vec<f64>]) -> Result<Regression, StudyError> {
-    let m = cols.len();
+/// formula, written so that it stays finite as `R^2 -> 1`). There are `m`
+/// columns of `len` values, value `k` of column `j` being `at(j, k)`; every
+/// sum runs over `k` in order.
+fn regression_of(
+    m: usize,
+    len: usize,
+    at: impl Fn(usize, usize) -> f64,
+) -> Result<Regression, StudyError> {
     let d = m - 1;
-    let n = cols[0].len() as f64;
+    let n = len as f64;
     // Centred on the fly (no copy of the columns: the bootstrap runs this
     // on every resample, and memory should not grow with it).
-    let means: Vec<f64> = cols.iter().map(|c| c.iter().sum::<f64>() / n).collect();
+    let means: Vec<f64> = (0..m)
+        .map(|j| (0..len).map(|k| at(j, k)).sum::<f64>() / n)
+        .collect();
     let dot = |a: usize, b: usize| -> f64 {
         let (ma, mb) = (means[a], means[b]);
-        cols[a]
-            .iter()
-            .zip(&cols[b])
-            .map(|(u, v)| (u - ma) * (v - mb))
-            .sum()
+        (0..len).map(|k| (at(a, k) - ma) * (at(b, k) - mb)).sum()
     };
     let norms: Vec<f64> = (0..m).map(|j| dot(j, j).sqrt()).collect();
     for (j, &s) in norms.iter().enumerate() {
@@ -385,24 +421,40 @@ fn cholesky_solve(l: &[f64], d: usize, b: &[f64]) -> Vec<f64> {
 }
 
 /// Ranks 1..n, ties sharing their average rank.
+#[cfg(test)]
 fn ranks(v: &[f64]) -> Vec<f64> {
-    let mut order: Vec<usize> = (0..v.len()).collect();
-    order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-    let mut r = vec![0.0; v.len()];
+    let all: Vec<u32> = (0..v.len() as u32).collect();
+    ranks2(v, &all).into_iter().map(half).collect()
+}
+
+/// Twice the ranks (1..n, ties sharing their average) of the values
+/// `v[pick[k]]`, `k = 0..pick.len()`: twice an average rank is a whole
+/// number, so 4 bytes hold it exactly.
+fn ranks2(v: &[f64], pick: &[u32]) -> Vec<u32> {
+    let at = |k: u32| v[pick[k as usize] as usize];
+    let mut order: Vec<u32> = (0..pick.len() as u32).collect();
+    // Tied values share their rank, so their order among themselves does not matter.
+    order.sort_unstable_by(|&a, &b| at(a).total_cmp(&at(b)));
+    let mut r = vec![0; pick.len()];
     let mut start = 0;
     while start < order.len() {
         let mut end = start + 1;
-        while end < order.len() && v[order[end]] == v[order[start]] {
+        while end < order.len() && at(order[end]) == at(order[start]) {
             end += 1;
         }
         // Positions start..end (0-based) share ranks start+1..=end.
-        let avg = (start + end + 1) as f64 / 2.0;
-        for &i in &order[start..end] {
-            r[i] = avg;
+        let twice = (start + end + 1) as u32;
+        for &k in &order[start..end] {
+            r[k as usize] = twice;
         }
         start = end;
     }
     r
+}
+
+/// A rank from [`ranks2`]'s twice the rank (exactly the average rank).
+fn half(twice: u32) -> f64 {
+    f64::from(twice) / 2.0
 }
 
 /// First-order and total Sobol indices of one factor.
