@@ -316,8 +316,13 @@ impl Frame {
 }
 
 /// Rows per row group of a [`TableWriter`]: fixed, so that a file's bytes
-/// depend on its rows only, not on how they were handed over.
-pub const ROW_GROUP_ROWS: usize = 500;
+/// depend on its rows only, not on how they were handed over. The size
+/// trades the row group in memory (about 0.7 KB a row for the 85 columns
+/// of a TZ1 runs table) against what polars' writer keeps of every row
+/// group until the footer (about 3 KB a column: each column chunk's page
+/// specs sit in a vector of room for four): at 500 rows that was 0.5 KB a
+/// run, at 2,000 it is 0.13 KB.
+pub const ROW_GROUP_ROWS: usize = 2000;
 
 /// Writes a table to Parquet a batch at a time, so that a table larger than
 /// memory can be written: rows are buffered and written in row groups of
@@ -327,7 +332,9 @@ pub struct TableWriter {
     path: PathBuf,
     tmp: PathBuf,
     writer: Option<polars::io::parquet::write::BatchedWriter<File>>,
-    buf: Table,
+    /// Rows not yet written, as polars columns (8 bytes a value, not a
+    /// table's 16): less than a row group plus the last batch.
+    buf: Option<DataFrame>,
     rows: usize,
 }
 
@@ -338,7 +345,7 @@ impl TableWriter {
             path: path.to_path_buf(),
             tmp: crate::tmp_path(path),
             writer: None,
-            buf: Table::new(),
+            buf: None,
             rows: 0,
         }
     }
@@ -350,8 +357,8 @@ impl TableWriter {
         }
     }
 
-    fn emit(&mut self, t: &Table) -> Result<(), FrameError> {
-        let df = t.to_frame()?;
+    /// Writes `df` (one chunk) as one row group.
+    fn emit(&mut self, df: &DataFrame) -> Result<(), FrameError> {
         if self.writer.is_none() {
             let file = File::create(&self.tmp).map_err(|source| FrameError::Io {
                 file: self.tmp.clone(),
@@ -364,22 +371,35 @@ impl TableWriter {
             self.writer = Some(w);
         }
         let w = self.writer.as_mut().expect("opened above");
-        w.write_batch(&df).map_err(|e| FrameError::Polars {
+        w.write_batch(df).map_err(|e| FrameError::Polars {
             file: self.path.clone(),
             message: e.to_string(),
         })?;
-        self.rows += t.height();
+        self.rows += df.height();
         Ok(())
     }
 
     /// Adds rows (the columns of every call must agree).
     pub fn write(&mut self, t: &Table) -> Result<(), FrameError> {
-        self.buf.append(t)?;
-        while self.buf.height() >= ROW_GROUP_ROWS {
-            let n = self.buf.height();
-            let head = self.buf.take(&(0..ROW_GROUP_ROWS).collect::<Vec<_>>());
-            self.buf = self.buf.take(&(ROW_GROUP_ROWS..n).collect::<Vec<_>>());
+        let df = t.to_frame()?;
+        match &mut self.buf {
+            None => self.buf = Some(df),
+            Some(b) => {
+                b.vstack_mut_owned(df).map_err(|e| FrameError::Polars {
+                    file: self.path.clone(),
+                    message: e.to_string(),
+                })?;
+            }
+        }
+        while let Some(b) = self.buf.take_if(|b| b.height() >= ROW_GROUP_ROWS) {
+            let mut head = b.slice(0, ROW_GROUP_ROWS);
+            let rest = b.slice(ROW_GROUP_ROWS as i64, b.height() - ROW_GROUP_ROWS);
+            drop(b);
+            // One chunk, so that the row group's bytes depend on its rows only.
+            head.rechunk_mut();
             self.emit(&head)?;
+            drop(head);
+            self.buf = Some(rest);
         }
         Ok(())
     }
@@ -388,14 +408,20 @@ impl TableWriter {
     /// place; returns the number of rows. A table that received no rows is
     /// written with `empty`'s columns.
     pub fn finish(mut self, empty: &Table) -> Result<usize, FrameError> {
-        let rest = std::mem::take(&mut self.buf);
-        if rest.height() > 0 || self.writer.is_none() {
-            let t = if rest.names.is_empty() {
-                empty.clone()
-            } else {
-                rest
-            };
-            self.emit(&t)?;
+        let rest = self.buf.take();
+        match rest {
+            Some(mut df) if df.height() > 0 => {
+                df.rechunk_mut();
+                self.emit(&df)?;
+            }
+            _ if self.writer.is_none() => {
+                let df = match rest {
+                    Some(df) => df,
+                    None => empty.to_frame()?,
+                };
+                self.emit(&df)?;
+            }
+            _ => {}
         }
         let w = self.writer.take().expect("emitted above");
         w.finish().map_err(|e| self.polars_err(e))?;
