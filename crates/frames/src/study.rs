@@ -255,11 +255,74 @@ impl Table {
     pub fn read_parquet(path: &Path) -> Result<Table, FrameError> {
         Table::from_frame(&crate::read_parquet(path)?, path)
     }
+
+    /// Read only the columns `names` of a Parquet file (those it has, in
+    /// its order): the other columns are not decoded.
+    pub fn read_parquet_columns(path: &Path, names: &[String]) -> Result<Table, FrameError> {
+        Table::from_frame(&crate::read_parquet_columns(path, names)?, path)
+    }
+}
+
+/// A table built straight into polars' compact columns (8 bytes a number,
+/// a bit a flag) instead of a [`Table`]'s options (16 bytes a number):
+/// for the tables with a row per sample or layout, written once. The same
+/// rows give the same Parquet bytes as [`Table::write_parquet`].
+#[derive(Debug, Default)]
+pub struct Frame {
+    columns: Vec<Column>,
+}
+
+impl Frame {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A float column without nulls.
+    pub fn f64(&mut self, name: &str, v: Vec<f64>) {
+        self.columns.push(Column::new(name.into(), v));
+    }
+
+    /// A float column, `None` for a null.
+    pub fn opt_f64(&mut self, name: &str, v: impl IntoIterator<Item = Option<f64>>) {
+        let ca: Float64Chunked = v.into_iter().collect();
+        self.columns.push(ca.with_name(name.into()).into_column());
+    }
+
+    pub fn u64(&mut self, name: &str, v: Vec<u64>) {
+        self.columns.push(Column::new(name.into(), v));
+    }
+
+    pub fn bool(&mut self, name: &str, v: Vec<bool>) {
+        self.columns.push(Column::new(name.into(), v));
+    }
+
+    /// The polars frame (one chunk); the columns must have equal lengths.
+    pub fn finish(self) -> Result<DataFrame, FrameError> {
+        let h = self.columns.first().map_or(0, |c| c.len());
+        if let Some(c) = self.columns.iter().find(|c| c.len() != h) {
+            return Err(FrameError::Build(format!(
+                "column {} has {} rows, expected {h}",
+                c.name(),
+                c.len()
+            )));
+        }
+        DataFrame::new(h, self.columns).map_err(|e| FrameError::Build(e.to_string()))
+    }
+
+    /// Write as Parquet, atomically.
+    pub fn write_parquet(self, path: &Path) -> Result<(), FrameError> {
+        crate::write_parquet(&mut self.finish()?, path)
+    }
 }
 
 /// Rows per row group of a [`TableWriter`]: fixed, so that a file's bytes
-/// depend on its rows only, not on how they were handed over.
-pub const ROW_GROUP_ROWS: usize = 500;
+/// depend on its rows only, not on how they were handed over. The size
+/// trades the row group in memory (about 0.7 KB a row for the 85 columns
+/// of a TZ1 runs table) against what polars' writer keeps of every row
+/// group until the footer (about 3 KB a column: each column chunk's page
+/// specs sit in a vector of room for four): at 500 rows that was 0.5 KB a
+/// run, at 2,000 it is 0.13 KB.
+pub const ROW_GROUP_ROWS: usize = 2000;
 
 /// Writes a table to Parquet a batch at a time, so that a table larger than
 /// memory can be written: rows are buffered and written in row groups of
@@ -269,7 +332,9 @@ pub struct TableWriter {
     path: PathBuf,
     tmp: PathBuf,
     writer: Option<polars::io::parquet::write::BatchedWriter<File>>,
-    buf: Table,
+    /// Rows not yet written, as polars columns (8 bytes a value, not a
+    /// table's 16): less than a row group plus the last batch.
+    buf: Option<DataFrame>,
     rows: usize,
 }
 
@@ -280,7 +345,7 @@ impl TableWriter {
             path: path.to_path_buf(),
             tmp: crate::tmp_path(path),
             writer: None,
-            buf: Table::new(),
+            buf: None,
             rows: 0,
         }
     }
@@ -292,8 +357,8 @@ impl TableWriter {
         }
     }
 
-    fn emit(&mut self, t: &Table) -> Result<(), FrameError> {
-        let df = t.to_frame()?;
+    /// Writes `df` (one chunk) as one row group.
+    fn emit(&mut self, df: &DataFrame) -> Result<(), FrameError> {
         if self.writer.is_none() {
             let file = File::create(&self.tmp).map_err(|source| FrameError::Io {
                 file: self.tmp.clone(),
@@ -306,22 +371,35 @@ impl TableWriter {
             self.writer = Some(w);
         }
         let w = self.writer.as_mut().expect("opened above");
-        w.write_batch(&df).map_err(|e| FrameError::Polars {
+        w.write_batch(df).map_err(|e| FrameError::Polars {
             file: self.path.clone(),
             message: e.to_string(),
         })?;
-        self.rows += t.height();
+        self.rows += df.height();
         Ok(())
     }
 
     /// Adds rows (the columns of every call must agree).
     pub fn write(&mut self, t: &Table) -> Result<(), FrameError> {
-        self.buf.append(t)?;
-        while self.buf.height() >= ROW_GROUP_ROWS {
-            let n = self.buf.height();
-            let head = self.buf.take(&(0..ROW_GROUP_ROWS).collect::<Vec<_>>());
-            self.buf = self.buf.take(&(ROW_GROUP_ROWS..n).collect::<Vec<_>>());
+        let df = t.to_frame()?;
+        match &mut self.buf {
+            None => self.buf = Some(df),
+            Some(b) => {
+                b.vstack_mut_owned(df).map_err(|e| FrameError::Polars {
+                    file: self.path.clone(),
+                    message: e.to_string(),
+                })?;
+            }
+        }
+        while let Some(b) = self.buf.take_if(|b| b.height() >= ROW_GROUP_ROWS) {
+            let mut head = b.slice(0, ROW_GROUP_ROWS);
+            let rest = b.slice(ROW_GROUP_ROWS as i64, b.height() - ROW_GROUP_ROWS);
+            drop(b);
+            // One chunk, so that the row group's bytes depend on its rows only.
+            head.rechunk_mut();
             self.emit(&head)?;
+            drop(head);
+            self.buf = Some(rest);
         }
         Ok(())
     }
@@ -330,14 +408,20 @@ impl TableWriter {
     /// place; returns the number of rows. A table that received no rows is
     /// written with `empty`'s columns.
     pub fn finish(mut self, empty: &Table) -> Result<usize, FrameError> {
-        let rest = std::mem::take(&mut self.buf);
-        if rest.height() > 0 || self.writer.is_none() {
-            let t = if rest.names.is_empty() {
-                empty.clone()
-            } else {
-                rest
-            };
-            self.emit(&t)?;
+        let rest = self.buf.take();
+        match rest {
+            Some(mut df) if df.height() > 0 => {
+                df.rechunk_mut();
+                self.emit(&df)?;
+            }
+            _ if self.writer.is_none() => {
+                let df = match rest {
+                    Some(df) => df,
+                    None => empty.to_frame()?,
+                };
+                self.emit(&df)?;
+            }
+            _ => {}
         }
         let w = self.writer.take().expect("emitted above");
         w.finish().map_err(|e| self.polars_err(e))?;
@@ -631,6 +715,44 @@ mod tests {
             .filter(|f| f.starts_with("dropped"))
             .collect();
         assert!(left.is_empty(), "left behind: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_frame_writes_the_bytes_of_the_same_table() {
+        let dir =
+            std::env::temp_dir().join(format!("broadside-frames-dense-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let n = 1234;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 * 0.37).collect();
+        let y: Vec<Option<f64>> = (0..n).map(|i| (i % 7 != 0).then_some(i as f64)).collect();
+        let id: Vec<u64> = (0..n as u64).collect();
+        let flag: Vec<bool> = (0..n).map(|i| i % 3 == 0).collect();
+        let mut t = Table::new();
+        t.push("id", Values::U64(id.iter().map(|&v| Some(v)).collect()));
+        t.push("x", Values::F64(x.iter().map(|&v| Some(v)).collect()));
+        t.push("y", Values::F64(y.clone()));
+        t.push(
+            "flag",
+            Values::Bool(flag.iter().map(|&v| Some(v)).collect()),
+        );
+        t.write_parquet(&dir.join("table.parquet")).unwrap();
+        let mut f = Frame::new();
+        f.u64("id", id);
+        f.f64("x", x);
+        f.opt_f64("y", y);
+        f.bool("flag", flag);
+        f.write_parquet(&dir.join("frame.parquet")).unwrap();
+        assert_eq!(
+            std::fs::read(dir.join("table.parquet")).unwrap(),
+            std::fs::read(dir.join("frame.parquet")).unwrap()
+        );
+        let some = Table::read_parquet_columns(
+            &dir.join("frame.parquet"),
+            &["flag".to_string(), "id".to_string(), "nope".to_string()],
+        )
+        .unwrap();
+        assert_eq!(some, t.select(&["id".to_string(), "flag".to_string()]));
         let _ = std::fs::remove_dir_all(&dir);
     }
 
