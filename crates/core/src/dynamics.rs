@@ -294,9 +294,11 @@ fn tyres(body: &Body, bs: &BodyState, mu: f64) -> (Vec2, f64, f64) {
                 let slip = vt / (vl * vl + t.v_eps * t.v_eps).sqrt();
                 let lon = -t.f_r * t.normal_n[k] * tanh(vl / t.v_eps);
                 let demand = e_long.scale(lon) + e_lat.scale(-t.c_alpha * slip);
-                let dm = demand.norm();
-                if dm > 0.0 {
-                    demand.scale(cap * tanh(dm / cap) / dm)
+                // Saturated: demand * cap tanh(|demand|/cap) / |demand|,
+                // i.e. demand * tanh(x)/x with x = |demand|/cap.
+                let x = demand.norm() / cap;
+                if x > 0.0 {
+                    demand.scale(tanh(x) / x)
                 } else {
                     demand
                 }
