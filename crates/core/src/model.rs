@@ -121,6 +121,8 @@ pub struct Solver {
     pub rtol: f64,
     pub atol: f64,
     pub max_step: f64,
+    /// Largest step once the cars have parted [s].
+    pub max_step_parted: f64,
     pub output_step: f64,
     pub max_steps: u64,
     pub duration: f64,
@@ -561,6 +563,7 @@ impl Model {
             rtol: positive("solver.rtol", s.rtol)?,
             atol: positive("solver.atol", s.atol)?,
             max_step: positive("solver.max_step_s", s.max_step_s)?,
+            max_step_parted: positive("solver.max_step_parted_s", s.max_step_parted_s)?,
             output_step: positive("solver.output_step_s", s.output_step_s)?,
             max_steps: s.max_steps.max(1),
             duration: positive("duration_s", spec.duration_s)?,

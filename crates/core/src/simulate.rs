@@ -796,7 +796,15 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 max_steps: sol.max_steps,
             });
         }
-        h = h.min(sol.max_step).min(t_stop - t);
+        // The step limit guards the contact's kinks and events; once the
+        // first contact phase is over and nothing carries load, the parted
+        // limit holds (a new contact brings the first back at its step end).
+        let h_max = if metrics.contact_end_s.is_some() && prev_normal <= 0.0 {
+            sol.max_step_parted
+        } else {
+            sol.max_step
+        };
+        h = h.min(h_max).min(t_stop - t);
         if h < 1e-12 * t.max(1e-3) || h < 1e-13 {
             return Err(SimError::StepSizeTooSmall { t_s: t, h_s: h });
         }
@@ -1073,8 +1081,19 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
             }
             if metrics.contact_end_s.is_some() && !secondary && d.normal_sum > 0.0 {
                 secondary = true;
+                cands_loaded.clear();
+                cands_loaded.extend((0..m.elements.len()).filter(|&e| d.el[e].force > 0.0));
+                let tc = first_true(
+                    |tt| {
+                        probe.partial(r, t0, h, tt, |y, d| {
+                            dynamics::any_loaded(m, y, &mem, d, cands_loaded)
+                        })
+                    },
+                    t0,
+                    t1,
+                );
                 metrics.warnings.push(format!(
-                    "secondary contact: the cars touch again by {t1:.4} s (after the first contact phase ended); the metrics describe the first phase"
+                    "secondary contact: the cars touch again at {tc:.4} s, after the first contact phase ended; delta-V and the contact duration describe the first phase, the peaks the whole run"
                 ));
             }
             if let Some(ts) = metrics.contact_start_s {

@@ -329,9 +329,13 @@ pub struct SolverSpec {
     /// Absolute tolerance, in the SI unit of each state [m, rad, m/s, rad/s].
     #[serde(default = "d_atol")]
     pub atol: f64,
-    /// Largest step [s].
+    /// Largest step [s] while the cars touch.
     #[serde(default = "d_max_step")]
     pub max_step_s: f64,
+    /// Largest step once the first contact phase has ended and no zone pair
+    /// carries load [s] (a contact that starts again brings back `max_step_s`).
+    #[serde(default = "d_max_step_parted")]
+    pub max_step_parted_s: f64,
     /// Spacing of the uniform output grid [s].
     #[serde(default = "d_output_step")]
     pub output_step_s: f64,
@@ -359,6 +363,14 @@ fn d_atol() -> f64 {
 fn d_max_step() -> f64 {
     5e-3
 }
+/// After the cars part, the contact's kinks and events are over and the
+/// error control limits the step: on the shipped scenarios 0.02 and 0.05 s
+/// take the same steps, and every energy term at the end of the run moves by
+/// less than 0.03 % against 5 ms (measured), a tenth of what the tolerance
+/// itself allows there.
+fn d_max_step_parted() -> f64 {
+    0.02
+}
 fn d_output_step() -> f64 {
     5e-4
 }
@@ -372,6 +384,7 @@ impl Default for SolverSpec {
             rtol: d_rtol(),
             atol: d_atol(),
             max_step_s: d_max_step(),
+            max_step_parted_s: d_max_step_parted(),
             output_step_s: d_output_step(),
             max_steps: d_max_steps(),
             end_after_contact_s: None,

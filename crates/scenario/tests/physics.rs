@@ -265,3 +265,56 @@ fn the_papers_global_switching_rule_runs_and_keeps_the_findings_close() {
     );
     assert!(rel(a, b) < 1e-3, "hip impact {a} (paper's rule) vs {b}");
 }
+
+#[test]
+fn the_parted_step_limit_leaves_the_collision_alone() {
+    // The longer steps come only after the first contact phase: everything
+    // the collision decides is the same to the bit, and what happens after
+    // (the dummies and tyres until the end of the run) within the tolerance.
+    for name in ["tz1.toml", "fmvss214.toml"] {
+        let long = metrics(name, &[]);
+        let short = metrics(name, &["solver.max_step_parted_s=0.005"]);
+        assert!(
+            long.steps < short.steps,
+            "{name}: {} vs {} steps",
+            long.steps,
+            short.steps
+        );
+        assert_eq!(long.hip_impact_velocity_mps, short.hip_impact_velocity_mps);
+        assert_eq!(long.contact_duration_s, short.contact_duration_s);
+        assert_eq!(long.delta_v_a_mps, short.delta_v_a_mps);
+        assert_eq!(long.peak_contact_force_n, short.peak_contact_force_n);
+        let end = long.contact_end_s.unwrap();
+        for (a, b) in long.zones.iter().zip(&short.zones) {
+            if a.peak_time_s <= end {
+                assert_eq!(a.peak_intrusion_m, b.peak_intrusion_m, "{name}: {}", a.zone);
+            } else {
+                // A peak in the secondary contact both runs have (TZ1 and
+                // FMVSS 214: the cars touch again near 0.2 s).
+                let (pa, pb) = (a.peak_intrusion_m, b.peak_intrusion_m);
+                assert!(rel(pa, pb) < 1e-3, "{name}: {} {pa} vs {pb} m", a.zone);
+            }
+        }
+        let (el, es) = (&long.energy, &short.energy);
+        for (what, a, b) in [
+            (
+                "kinetic energy lost",
+                el.kinetic_energy_lost_j,
+                es.kinetic_energy_lost_j,
+            ),
+            ("tyre work", el.tyre_work_j, es.tyre_work_j),
+            (
+                "seat damper work",
+                el.seat_damper_work_j,
+                es.seat_damper_work_j,
+            ),
+            (
+                "door contact work",
+                el.door_contact_work_j,
+                es.door_contact_work_j,
+            ),
+        ] {
+            assert!(rel(a, b) < 1e-3, "{name}: {what} {a} vs {b} J");
+        }
+    }
+}
