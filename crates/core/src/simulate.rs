@@ -590,6 +590,29 @@ fn hermite_peak(v0: f64, r0: f64, v1: f64, r1: f64, h: f64) -> Option<(f64, f64)
     Some((s, v))
 }
 
+/// The first time in `(t0, t1]` at which one of the elements `cands` carries
+/// load (`starts`) or all of them are free (`!starts`), on the dense output
+/// of the step `(r, t0, h)` (by bisection, [`first_true`]).
+fn contact_switch(
+    m: &Model,
+    probe: &mut Probe,
+    (r, t0, h): (&[Vec<f64>; 5], f64, f64),
+    t1: f64,
+    mem: &Memories,
+    cands: &[usize],
+    starts: bool,
+) -> f64 {
+    first_true(
+        |tt| {
+            probe.partial(r, t0, h, tt, |y, d| {
+                dynamics::any_loaded(m, y, mem, d, cands)
+            }) == starts
+        },
+        t0,
+        t1,
+    )
+}
+
 /// First time in (t0, t1] at which `pred` turns true, by bisection to 1e-7 s (pred(t0) false, pred(t1) true).
 fn first_true(mut pred: impl FnMut(f64) -> bool, mut t0: f64, mut t1: f64) -> f64 {
     // 0.1 us: far finer than any reported time needs, a dozen evaluations.
@@ -1008,15 +1031,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 // The first element to touch is one of those loaded at the step end.
                 cands_loaded.clear();
                 cands_loaded.extend((0..m.elements.len()).filter(|&e| d.el[e].force > 0.0));
-                let tc = first_true(
-                    |tt| {
-                        probe.partial(r, t0, h, tt, |y, d| {
-                            dynamics::any_loaded(m, y, &mem, d, cands_loaded)
-                        })
-                    },
-                    t0,
-                    t1,
-                );
+                let tc = contact_switch(m, probe, (r, t0, h), t1, &mem, cands_loaded, true);
                 metrics.contact_start_s = Some(tc);
             }
             let t_first = metrics.contact_start_s.unwrap_or(0.0);
@@ -1066,15 +1081,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 // the step start are all unloaded.
                 cands_loaded.clear();
                 cands_loaded.extend((0..m.elements.len()).filter(|&e| prev_el[e].force > 0.0));
-                let tc = first_true(
-                    |tt| {
-                        !probe.partial(r, t0, h, tt, |y, d| {
-                            dynamics::any_loaded(m, y, &mem, d, cands_loaded)
-                        })
-                    },
-                    t0,
-                    t1,
-                );
+                let tc = contact_switch(m, probe, (r, t0, h), t1, &mem, cands_loaded, false);
                 metrics.contact_end_s = Some(tc);
                 dense(r, (tc - t0) / h, &mut probe.y);
                 v_at_end = Some([speed(&probe.y, 0), speed(&probe.y, 1)]);
@@ -1083,15 +1090,7 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
                 secondary = true;
                 cands_loaded.clear();
                 cands_loaded.extend((0..m.elements.len()).filter(|&e| d.el[e].force > 0.0));
-                let tc = first_true(
-                    |tt| {
-                        probe.partial(r, t0, h, tt, |y, d| {
-                            dynamics::any_loaded(m, y, &mem, d, cands_loaded)
-                        })
-                    },
-                    t0,
-                    t1,
-                );
+                let tc = contact_switch(m, probe, (r, t0, h), t1, &mem, cands_loaded, true);
                 metrics.warnings.push(format!(
                     "secondary contact: the cars touch again at {tc:.4} s, after the first contact phase ended; delta-V and the contact duration describe the first phase, the peaks the whole run"
                 ));
