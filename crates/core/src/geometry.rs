@@ -462,14 +462,6 @@ impl Clipped {
     }
 }
 
-/// An axis-aligned rectangle in a body frame [m], counter-clockwise from the
-/// corner that starts edge 0. Edge 0 is the body's outer surface and edge 2
-/// the inner (depth) limit, whatever the face.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BodyRect {
-    pub corners: [Vec2; 4],
-}
-
 /// Bounding box [min, max] of four points.
 #[inline]
 pub fn bbox(p: &[Vec2; 4]) -> (Vec2, Vec2) {
