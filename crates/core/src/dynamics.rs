@@ -251,6 +251,27 @@ fn tanh(x: f64) -> f64 {
     }
 }
 
+/// `tanh(x)/x` for `x >= 0` (1 at 0), as [`tanh`] and with one division:
+/// `(e^{2x} - 1) / ((e^{2x} + 1) x)` in the middle range, and below 0.625
+/// Cephes' rational approximation, `1 + z P(z)/Q(z)` with `z = x^2`
+/// (relative error 2.4e-16 there, by its authors).
+#[inline]
+fn tanh_over(x: f64) -> f64 {
+    if x < 0.625 {
+        let z = x * x;
+        let p = (-9.643_991_794_250_522e-1 * z - 9.928_772_310_019_186e1) * z
+            - 1.614_687_684_417_084_5e3;
+        let q = ((z + 1.128_116_784_916_329_3e2) * z + 2.235_488_390_601_004_6e3) * z
+            + 4.844_063_053_251_255e3;
+        1.0 + z * p / q
+    } else if x >= 19.5 {
+        1.0 / x
+    } else {
+        let e = (2.0 * x).exp();
+        (e - 1.0) / ((e + 1.0) * x)
+    }
+}
+
 #[inline]
 fn tanh_ratio(v: f64, eps: f64) -> f64 {
     // tanh(|v|/eps)/|v|, finite at v = 0.
@@ -275,6 +296,8 @@ fn tyres(body: &Body, bs: &BodyState, mu: f64) -> (Vec2, f64, f64) {
     let mut force = Vec2::ZERO;
     let mut moment = 0.0;
     let mut power = 0.0;
+    // Divisions are the slow part here: one per car instead of per wheel.
+    let (inv_eps, inv_mu) = (1.0 / t.v_eps, 1.0 / mu);
     for k in 0..4 {
         let r = bs.g(t.wheels[k]);
         let v = bs.vel + r.perp().scale(bs.w);
@@ -292,16 +315,11 @@ fn tyres(body: &Body, bs: &BodyState, mu: f64) -> (Vec2, f64, f64) {
                 // smoothly at mu N (a friction circle without a kink, so the
                 // integrator sees no corner).
                 let slip = vt / (vl * vl + t.v_eps * t.v_eps).sqrt();
-                let lon = -t.f_r * t.normal_n[k] * tanh(vl / t.v_eps);
+                let lon = -t.f_r * t.normal_n[k] * tanh(vl * inv_eps);
                 let demand = e_long.scale(lon) + e_lat.scale(-t.c_alpha * slip);
                 // Saturated: demand * cap tanh(|demand|/cap) / |demand|,
                 // i.e. demand * tanh(x)/x with x = |demand|/cap.
-                let x = demand.norm() / cap;
-                if x > 0.0 {
-                    demand.scale(tanh(x) / x)
-                } else {
-                    demand
-                }
+                demand.scale(tanh_over(demand.norm() * inv_mu * t.inv_normal_n[k]))
             }
         };
         force = force + f;
@@ -897,6 +915,17 @@ mod tests {
         assert_eq!(tanh(0.0), 0.0);
         assert_eq!(tanh(30.0), 1.0);
         assert_eq!(tanh(-1e300), -1.0);
+        let mut worst = 0.0f64;
+        for i in 1..=40_000 {
+            let x = i as f64 * 6.1e-4;
+            let (ours, libm) = (tanh_over(x), x.tanh() / x);
+            worst = worst.max((ours - libm).abs() / libm);
+        }
+        assert!(
+            worst <= 6.0 * f64::EPSILON,
+            "tanh(x)/x: largest relative difference {worst:e}"
+        );
+        assert_eq!(tanh_over(0.0), 1.0);
     }
 
     #[test]

@@ -42,8 +42,9 @@ pub struct Tyres {
     pub v_eps: f64,
     /// Wheel contact points relative to the COG, body frame [m].
     pub wheels: [Vec2; 4],
-    /// Static normal load of each wheel [N].
+    /// Static normal load of each wheel [N], and its inverse [1/N].
     pub normal_n: [f64; 4],
+    pub inv_normal_n: [f64; 4],
 }
 
 /// The occupant point mass and its seat.
@@ -377,6 +378,7 @@ fn build_body(car: &str, c: &CarSpec, g: f64) -> Result<Body, SpecError> {
             wheel(ur, -track / 2.0),
         ],
         normal_n: [nf, nf, nr, nr],
+        inv_normal_n: [1.0 / nf, 1.0 / nf, 1.0 / nr, 1.0 / nr],
     };
     let d = &c.dummy;
     let du = match d.u_m {
