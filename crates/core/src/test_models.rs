@@ -1,8 +1,27 @@
 //! Test models with known answers (diffsol's habit): used by the tests and
 //! the benches alike.
 
+use crate::dynamics::{idx, initial_state};
+use crate::model::Model;
 use crate::spec::*;
 use broadside_zones::CharacteristicSpec;
+
+/// The initial state of `m` advanced rigidly by `dt_s` [s]: each car's COG
+/// and dummy moved along their initial velocities, nothing turned, no force
+/// applied (with `dt_s` > 0 the zones overlap as the unchecked approach would
+/// make them; negative: the cars further apart). A fixed state for timing
+/// one force evaluation.
+pub fn advanced_rigidly(m: &Model, dt_s: f64) -> Vec<f64> {
+    let mut y = initial_state(m);
+    for k in 0..2 {
+        let o = k * idx::PER_CAR;
+        y[o + idx::X] += y[o + idx::VX] * dt_s;
+        y[o + idx::Y] += y[o + idx::VY] * dt_s;
+        y[o + idx::MX] += y[o + idx::MVX] * dt_s;
+        y[o + idx::MY] += y[o + idx::MVY] * dt_s;
+    }
+    y
+}
 
 /// A linear elastic zone characteristic: force = `k_npm2` * area, unloading
 /// along the same line (bilinear with a yield force no run reaches).

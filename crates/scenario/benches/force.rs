@@ -18,15 +18,7 @@ fn force(c: &mut Criterion) {
     let m = tz1();
     // A state 20 ms into the collision: the initial state advanced rigidly,
     // so several zone pairs overlap.
-    let mut y = broadside_core::initial_state(&m);
-    let dt = 0.02;
-    for k in 0..2 {
-        let o = 10 * k;
-        y[o] += y[o + 3] * dt;
-        y[o + 1] += y[o + 4] * dt;
-        y[o + 6] += y[o + 8] * dt;
-        y[o + 7] += y[o + 9] * dt;
-    }
+    let y = broadside_core::test_models::advanced_rigidly(&m, 0.02);
     let mem = Memories::new(&m);
     let mut d = Derived::new(&m);
     let mut dy = vec![0.0; y.len()];

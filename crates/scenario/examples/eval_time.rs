@@ -6,7 +6,7 @@
 //! TZ1 in mid-collision; a negative value: the cars apart). Prints the best
 //! of seven rounds of 100,000 evaluations.
 
-use broadside_core::{Derived, Memories, eval, initial_state};
+use broadside_core::{Derived, Memories, eval};
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -18,15 +18,7 @@ fn main() {
     let m = broadside_scenario::load(std::path::Path::new(&path), &sets)
         .and_then(|s| s.model())
         .unwrap_or_else(|e| panic!("{e}"));
-    let mut y = initial_state(&m);
-    for k in 0..2 {
-        // COG and dummy positions advanced by their velocities.
-        let o = 10 * k;
-        y[o] += y[o + 3] * dt;
-        y[o + 1] += y[o + 4] * dt;
-        y[o + 6] += y[o + 8] * dt;
-        y[o + 7] += y[o + 9] * dt;
-    }
+    let y = broadside_core::test_models::advanced_rigidly(&m, dt);
     let mem = Memories::new(&m);
     let mut d = Derived::new(&m);
     let mut dy = vec![0.0; y.len()];
