@@ -326,7 +326,7 @@ fn widths_add_up_and_marginals_are_stratified() {
     }
     // The hypercube columns behind the widths are stratified too.
     let unit = st.unit.as_ref().unwrap();
-    for c in 0..unit.d {
+    for c in 0..broadside_study::PointSource::d(unit) {
         let mut seen = vec![false; n];
         for i in 0..n {
             let k = (unit.get(i, c) * n as f64).floor() as usize;

@@ -163,7 +163,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FrameError> {
     })
 }
 
-fn with_tmp(path: &Path, f: impl FnOnce(&mut File) -> PolarsResult<()>) -> Result<(), FrameError> {
+pub(crate) fn with_tmp(
+    path: &Path,
+    f: impl FnOnce(&mut File) -> PolarsResult<()>,
+) -> Result<(), FrameError> {
     let tmp = tmp_path(path);
     let mut file = File::create(&tmp).map_err(|source| FrameError::Io {
         file: tmp.clone(),

@@ -8,7 +8,7 @@
 //! own row operations. A frame built from a table is always one chunk, so
 //! the same rows give the same Parquet bytes.
 
-use crate::FrameError;
+use crate::{FrameError, with_tmp};
 use broadside_core::Metrics;
 use polars::prelude::*;
 use std::fs::File;
@@ -64,7 +64,8 @@ impl Values {
             Values::Str(v) => Values::Str(idx.iter().map(|&i| v[i].clone()).collect()),
         }
     }
-    fn append(&mut self, other: &Values) -> bool {
+    /// Appends `other`'s values; false (nothing appended) for another type.
+    pub fn append(&mut self, other: &Values) -> bool {
         match (self, other) {
             (Values::U64(a), Values::U64(b)) => a.extend_from_slice(b),
             (Values::U32(a), Values::U32(b)) => a.extend_from_slice(b),
@@ -315,129 +316,475 @@ impl Frame {
     }
 }
 
-/// Rows per row group of a [`TableWriter`]: fixed, so that a file's bytes
-/// depend on its rows only, not on how they were handed over. The size
-/// trades the row group in memory (about 0.7 KB a row for the 85 columns
-/// of a TZ1 runs table) against what polars' writer keeps of every row
-/// group until the footer (about 3 KB a column: each column chunk's page
-/// specs sit in a vector of room for four): at 500 rows that was 0.5 KB a
-/// run, at 2,000 it is 0.13 KB.
-pub const ROW_GROUP_ROWS: usize = 2000;
+/// Rows per row group of the tables written a column at a time
+/// ([`write_columns`], [`write_merged`]): fixed, so that a file's bytes
+/// depend on its rows only. The size trades the memory of one column of a
+/// row group while it is assembled and encoded (a few times 8 bytes a row
+/// for a number, up to about 50 for a string column) against what polars'
+/// writer keeps of every row group until it writes the footer (about 3 KB
+/// per column chunk, 7 bytes a run for the 85-column runs table at this
+/// size; 130 with the 2,000-row groups written before).
+pub const MERGE_GROUP_ROWS: usize = 32_768;
 
-/// Writes a table to Parquet a batch at a time, so that a table larger than
-/// memory can be written: rows are buffered and written in row groups of
-/// [`ROW_GROUP_ROWS`]; the file appears (atomically, by rename) at
-/// [`TableWriter::finish`].
-pub struct TableWriter {
+/// A Parquet part of a merge: its path and the range of its `sample_id`s.
+struct Part {
     path: PathBuf,
-    tmp: PathBuf,
-    writer: Option<polars::io::parquet::write::BatchedWriter<File>>,
-    /// Rows not yet written, as polars columns (8 bytes a value, not a
-    /// table's 16): less than a row group plus the last batch.
-    buf: Option<DataFrame>,
-    rows: usize,
+    first: u64,
+    last: u64,
 }
 
-impl TableWriter {
-    /// Starts `path` (nothing is there until `finish`).
-    pub fn create(path: &Path) -> Self {
-        TableWriter {
-            path: path.to_path_buf(),
-            tmp: crate::tmp_path(path),
-            writer: None,
-            buf: None,
-            rows: 0,
-        }
+fn polars_to_frame(path: &Path) -> impl Fn(PolarsError) -> FrameError + '_ {
+    move |e| FrameError::Polars {
+        file: path.to_path_buf(),
+        message: e.to_string(),
     }
+}
 
-    fn polars_err(&self, e: PolarsError) -> FrameError {
-        FrameError::Polars {
-            file: self.path.clone(),
-            message: e.to_string(),
-        }
+fn ids_of(df: &DataFrame, path: &Path) -> Result<Vec<u64>, FrameError> {
+    let err = |message: String| FrameError::Column {
+        file: path.to_path_buf(),
+        column: "sample_id".into(),
+        message,
+    };
+    let c = df.column("sample_id").map_err(|_| err("missing".into()))?;
+    let ca = c.u64().map_err(|e| err(e.to_string()))?;
+    ca.iter()
+        .map(|v| v.ok_or_else(|| err("a null sample id".into())))
+        .collect()
+}
+
+/// Produces column `c` of rows `rows` of a table written by
+/// [`write_columns`]; an error is a message.
+pub trait ColumnSource: Send + Sync + 'static {
+    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> Result<Values, String>;
+}
+
+/// A [`ColumnSource`] as polars columns.
+trait RawSource: Send + Sync + 'static {
+    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> PolarsResult<Column>;
+}
+
+struct FromValues(std::sync::Arc<dyn ColumnSource>);
+
+impl RawSource for FromValues {
+    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> PolarsResult<Column> {
+        let v = self
+            .0
+            .column(c, rows)
+            .map_err(|e| polars_err!(ComputeError: "{e}"))?;
+        let mut t = Table::new();
+        t.push("", v);
+        let df = t.to_frame().map_err(|e| polars_err!(ComputeError: "{e}"))?;
+        Ok(df.columns()[0].clone())
     }
+}
 
-    /// Writes `df` (one chunk) as one row group.
-    fn emit(&mut self, df: &DataFrame) -> Result<(), FrameError> {
-        if self.writer.is_none() {
-            let file = File::create(&self.tmp).map_err(|source| FrameError::Io {
-                file: self.tmp.clone(),
+/// Writes a table of `n_rows` rows with the named, typed `columns` to
+/// `path`, atomically, in row groups of `group_rows` rows (the last may be
+/// shorter), asking `source` for one column of one row group at a time:
+/// memory holds that column and its encoded pages, never a row group, so a
+/// table of any length is written in the same memory. The bytes depend on
+/// the values only.
+pub fn write_columns(
+    path: &Path,
+    columns: &[(String, Kind)],
+    n_rows: u64,
+    group_rows: usize,
+    source: std::sync::Arc<dyn ColumnSource>,
+) -> Result<(), FrameError> {
+    let mut schema = Schema::default();
+    for (name, kind) in columns {
+        let dtype = match kind {
+            Kind::F64 => DataType::Float64,
+            Kind::U64 => DataType::UInt64,
+            Kind::U32 => DataType::UInt32,
+            Kind::Bool => DataType::Boolean,
+            Kind::Str => DataType::String,
+        };
+        schema.insert(name.as_str().into(), dtype);
+    }
+    write_raw(
+        path,
+        &schema,
+        n_rows,
+        group_rows,
+        std::sync::Arc::new(FromValues(source)),
+    )
+}
+
+fn write_raw(
+    path: &Path,
+    schema: &Schema,
+    n_rows: u64,
+    group_rows: usize,
+    source: std::sync::Arc<dyn RawSource>,
+) -> Result<(), FrameError> {
+    let group_rows = group_rows.max(1) as u64;
+    with_tmp(path, |file| {
+        let mut writer = ParquetWriter::new(file)
+            .with_compression(ParquetCompression::Zstd(None))
+            .batched(schema)?;
+        if n_rows == 0 {
+            writer.write_batch(&DataFrame::empty_with_schema(schema))?;
+        }
+        let names: std::sync::Arc<Vec<String>> =
+            std::sync::Arc::new(schema.iter_names().map(|n| n.to_string()).collect());
+        let mut a = 0;
+        while a < n_rows {
+            let b = (a + group_rows).min(n_rows);
+            let columns = GroupColumns {
+                source: source.clone(),
+                names: names.clone(),
+                dtypes: schema.iter_values().cloned().collect(),
+                rows: a..b,
+                next: 0,
+            };
+            let rg = polars::io::parquet::write::RowGroupIterColumns::new(columns);
+            writer.write_row_groups(vec![rg])?;
+            a = b;
+        }
+        writer.finish()?;
+        Ok(())
+    })
+}
+
+/// The columns of one row group, each produced and encoded when the writer
+/// asks for it.
+struct GroupColumns {
+    source: std::sync::Arc<dyn RawSource>,
+    names: std::sync::Arc<Vec<String>>,
+    dtypes: Vec<DataType>,
+    rows: std::ops::Range<u64>,
+    next: usize,
+}
+
+/// One column's compressed pages, as the writer takes them.
+type EncodedColumn =
+    <polars::io::parquet::write::RowGroupIterColumns<'static, PolarsError> as Iterator>::Item;
+
+impl GroupColumns {
+    fn encode(&self, c: usize) -> EncodedColumn {
+        let name = &self.names[c];
+        let col = self.source.column(c, self.rows.clone())?.rechunk();
+        let h = (self.rows.end - self.rows.start) as usize;
+        if col.len() != h || col.dtype() != &self.dtypes[c] {
+            polars_bail!(ComputeError: "column {name}: {} values of type {}, expected {h} of type {}", col.len(), col.dtype(), self.dtypes[c]);
+        }
+        let df = DataFrame::new(h, vec![col.with_name(name.as_str().into())])?;
+        // A writer for this one column, with the options of the file's, to
+        // encode and compress its pages; they are written into the file.
+        let one = ParquetWriter::new(std::io::sink())
+            .with_compression(ParquetCompression::Zstd(None))
+            .batched(df.schema())?;
+        let mut groups = one.encode_and_compress(&df);
+        let mut columns = groups
+            .next()
+            .ok_or_else(|| polars_err!(ComputeError: "no pages for column {name}"))??;
+        columns
+            .next()
+            .unwrap_or_else(|| Err(polars_err!(ComputeError: "no pages for column {name}")))
+    }
+}
+
+impl Iterator for GroupColumns {
+    type Item = EncodedColumn;
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.next == self.names.len() {
+            return None;
+        }
+        let c = self.next;
+        self.next += 1;
+        Some(self.encode(c))
+    }
+}
+
+/// Sees each column of each row group of a [`write_merged`] as it is
+/// written (row groups in order; within one, the columns in order): a way
+/// to extract a few columns of a large merge without reading it again.
+pub trait ColumnTap: Send + Sync + 'static {
+    /// Column `name` of the rows of sample ids `rows`.
+    fn column(&self, name: &str, rows: std::ops::Range<u64>, values: &Values)
+    -> Result<(), String>;
+    /// Whether [`ColumnTap::column`] wants column `name`.
+    fn wants(&self, name: &str) -> bool;
+}
+
+/// Writes the rows of the Parquet files `parts` (tables with a `u64`
+/// column `sample_id`, the same columns in each) to `path` ordered by
+/// sample id, each id once (the first part holding it wins; parts come
+/// ordered by their first id), atomically. The ids must be exactly `ids`:
+/// otherwise nothing is written and the `Err` of the result says which id
+/// is missing or out of place. With no parts, `empty`'s columns are written.
+///
+/// Memory does not grow with the number of rows ([`write_columns`]): each
+/// column of a row group of `group_rows` ids is read from the parts that
+/// hold some of them, one part at a time. The same rows give the same
+/// bytes however they were split into parts. `tap`, if given, sees the
+/// columns it wants as they are written.
+pub fn write_merged(
+    parts: &[PathBuf],
+    path: &Path,
+    ids: std::ops::Range<u64>,
+    empty: &Table,
+    group_rows: usize,
+    tap: Option<std::sync::Arc<dyn ColumnTap>>,
+) -> Result<Result<usize, String>, FrameError> {
+    let group_rows = group_rows.max(1) as u64;
+    let mut info = Vec::with_capacity(parts.len());
+    for p in parts {
+        let got = ids_of(&crate::read_parquet_columns(p, &["sample_id".into()])?, p)?;
+        let (Some(&first), Some(&last)) = (got.iter().min(), got.iter().max()) else {
+            continue;
+        };
+        if first < ids.start || last >= ids.end {
+            let id = if first < ids.start { first } else { last };
+            return Ok(Err(format!(
+                "{} holds sample {id}, outside samples {}..{}",
+                p.display(),
+                ids.start,
+                ids.end
+            )));
+        }
+        info.push(Part {
+            path: p.clone(),
+            first,
+            last,
+        });
+    }
+    let template = match info.first() {
+        Some(p) => {
+            let f = File::open(&p.path).map_err(|source| FrameError::Io {
+                file: p.path.clone(),
                 source,
             })?;
-            let w = ParquetWriter::new(file)
-                .with_compression(ParquetCompression::Zstd(None))
-                .batched(df.schema())
-                .map_err(|e| self.polars_err(e))?;
-            self.writer = Some(w);
+            ParquetReader::new(f)
+                .with_slice(Some((0, 0)))
+                .finish()
+                .map_err(polars_to_frame(&p.path))?
         }
-        let w = self.writer.as_mut().expect("opened above");
-        w.write_batch(df).map_err(|e| FrameError::Polars {
-            file: self.path.clone(),
-            message: e.to_string(),
+        None => empty.to_frame()?,
+    };
+    // Every id there, once: checked before anything is written.
+    let mut a = ids.start;
+    while a < ids.end {
+        let b = (a + group_rows).min(ids.end);
+        if let Err(message) = select_group(&info, a..b)? {
+            return Ok(Err(message));
+        }
+        a = b;
+    }
+    let source = MergeSource {
+        parts: info,
+        names: template
+            .get_column_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
+        group: std::sync::Mutex::new(None),
+        tap,
+    };
+    write_raw(
+        path,
+        template.schema(),
+        ids.end - ids.start,
+        group_rows as usize,
+        std::sync::Arc::new(Offset {
+            start: ids.start,
+            inner: source,
+        }),
+    )?;
+    Ok(Ok((ids.end - ids.start) as usize))
+}
+
+/// A source whose rows are numbered from `start`.
+struct Offset<S> {
+    start: u64,
+    inner: S,
+}
+
+impl<S: RawSource> RawSource for Offset<S> {
+    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> PolarsResult<Column> {
+        self.inner
+            .column(c, rows.start + self.start..rows.end + self.start)
+    }
+}
+
+/// The columns of a merge: the row group being written and where its rows are.
+struct MergeSource {
+    parts: Vec<Part>,
+    names: Vec<String>,
+    group: std::sync::Mutex<Option<(std::ops::Range<u64>, std::sync::Arc<Group>)>>,
+    tap: Option<std::sync::Arc<dyn ColumnTap>>,
+}
+
+impl RawSource for MergeSource {
+    fn column(&self, c: usize, ids: std::ops::Range<u64>) -> PolarsResult<Column> {
+        let group = {
+            let mut g = self.group.lock().expect("not poisoned");
+            match &*g {
+                Some((r, grp)) if *r == ids => grp.clone(),
+                _ => {
+                    let grp = select_group(&self.parts, ids.clone())
+                        .map_err(|e| polars_err!(ComputeError: "{e}"))?
+                        .map_err(|e| polars_err!(ComputeError: "{e}"))?;
+                    let grp = std::sync::Arc::new(grp);
+                    *g = Some((ids.clone(), grp.clone()));
+                    grp
+                }
+            }
+        };
+        let name = &self.names[c];
+        let mut col: Option<Column> = None;
+        for (k, rows) in &group.takes {
+            let p = &self.parts[*k];
+            let df = crate::read_parquet_columns(&p.path, std::slice::from_ref(name))
+                .map_err(|e| polars_err!(ComputeError: "{e}"))?;
+            let piece = df
+                .column(name)
+                .map_err(|_| polars_err!(ComputeError: "{}: no column {name}", p.path.display()))?;
+            let piece = match rows {
+                Some(rows) => piece.take(rows)?,
+                None => piece.clone(),
+            };
+            match &mut col {
+                None => col = Some(piece),
+                Some(c) => {
+                    c.append(&piece)?;
+                }
+            }
+        }
+        let col = col.ok_or_else(|| polars_err!(ComputeError: "a row group without rows"))?;
+        let col = match &group.order {
+            Some(order) => col.take(order)?,
+            None => col.rechunk(),
+        };
+        if let Some(tap) = &self.tap
+            && tap.wants(name)
+        {
+            let df = DataFrame::new(col.len(), vec![col.clone()])?;
+            let t = Table::from_frame(&df, Path::new(name))
+                .map_err(|e| polars_err!(ComputeError: "{e}"))?;
+            tap.column(name, ids, &t.columns[0])
+                .map_err(|e| polars_err!(ComputeError: "{e}"))?;
+        }
+        Ok(col)
+    }
+}
+
+/// Where the rows of one row group come from: for each part that holds
+/// some, its index and the rows to take; then the order that sorts the
+/// taken rows by sample id.
+struct Group {
+    /// Each part holding rows of the group, and the rows to take (`None`:
+    /// all of them, in order).
+    takes: Vec<(usize, Option<IdxCa>)>,
+    /// `None` when the taken rows already come in id order.
+    order: Option<IdxCa>,
+}
+
+fn select_group(
+    parts: &[Part],
+    ids: std::ops::Range<u64>,
+) -> Result<Result<Group, String>, FrameError> {
+    let n = (ids.end - ids.start) as usize;
+    // Position among the taken rows of each id of the group.
+    let mut at: Vec<IdxSize> = vec![IdxSize::MAX; n];
+    let mut taken: IdxSize = 0;
+    let mut takes = Vec::new();
+    for (k, p) in parts.iter().enumerate() {
+        if p.last < ids.start || p.first >= ids.end {
+            continue;
+        }
+        let got = ids_of(
+            &crate::read_parquet_columns(&p.path, &["sample_id".into()])?,
+            &p.path,
+        )?;
+        let mut rows: Vec<IdxSize> = Vec::new();
+        for (r, &id) in got.iter().enumerate() {
+            if ids.contains(&id) && at[(id - ids.start) as usize] == IdxSize::MAX {
+                at[(id - ids.start) as usize] = taken;
+                taken += 1;
+                rows.push(r as IdxSize);
+            }
+        }
+        if !rows.is_empty() {
+            let all =
+                rows.len() == got.len() && rows.iter().enumerate().all(|(k, &r)| r == k as IdxSize);
+            takes.push((k, (!all).then(|| IdxCa::from_vec("".into(), rows))));
+        }
+    }
+    if let Some(missing) = at.iter().position(|&a| a == IdxSize::MAX) {
+        return Ok(Err(format!(
+            "sample {} is missing (expected samples {}..{})",
+            ids.start + missing as u64,
+            ids.start,
+            ids.end
+        )));
+    }
+    let sorted = at.iter().enumerate().all(|(k, &a)| a == k as IdxSize);
+    Ok(Ok(Group {
+        takes,
+        order: (!sorted).then(|| IdxCa::from_vec("".into(), at)),
+    }))
+}
+
+/// A CSV file written a block of rows at a time (the header with the
+/// first), atomically: it appears at [`CsvAppender::finish`].
+pub struct CsvAppender {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<File>,
+    header: bool,
+}
+
+impl CsvAppender {
+    pub fn create(path: &Path) -> Result<Self, FrameError> {
+        let tmp = crate::tmp_path(path);
+        let file = File::create(&tmp).map_err(|source| FrameError::Io {
+            file: tmp.clone(),
+            source,
         })?;
-        self.rows += df.height();
-        Ok(())
+        Ok(CsvAppender {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(file),
+            header: true,
+        })
     }
 
-    /// Adds rows (the columns of every call must agree).
+    /// Appends the rows of `t` (the same columns every time).
     pub fn write(&mut self, t: &Table) -> Result<(), FrameError> {
-        let df = t.to_frame()?;
-        match &mut self.buf {
-            None => self.buf = Some(df),
-            Some(b) => {
-                b.vstack_mut_owned(df).map_err(|e| FrameError::Polars {
-                    file: self.path.clone(),
-                    message: e.to_string(),
-                })?;
-            }
-        }
-        while let Some(b) = self.buf.take_if(|b| b.height() >= ROW_GROUP_ROWS) {
-            let mut head = b.slice(0, ROW_GROUP_ROWS);
-            let rest = b.slice(ROW_GROUP_ROWS as i64, b.height() - ROW_GROUP_ROWS);
-            drop(b);
-            // One chunk, so that the row group's bytes depend on its rows only.
-            head.rechunk_mut();
-            self.emit(&head)?;
-            drop(head);
-            self.buf = Some(rest);
-        }
+        let mut df = t.to_frame()?;
+        let file = self.file.as_mut().expect("open until finished");
+        CsvWriter::new(file)
+            .include_header(self.header)
+            .finish(&mut df)
+            .map_err(|e| FrameError::Polars {
+                file: self.path.clone(),
+                message: e.to_string(),
+            })?;
+        self.header = false;
         Ok(())
     }
 
-    /// Writes what is buffered and the footer, and moves the file into
-    /// place; returns the number of rows. A table that received no rows is
-    /// written with `empty`'s columns.
-    pub fn finish(mut self, empty: &Table) -> Result<usize, FrameError> {
-        let rest = self.buf.take();
-        match rest {
-            Some(mut df) if df.height() > 0 => {
-                df.rechunk_mut();
-                self.emit(&df)?;
-            }
-            _ if self.writer.is_none() => {
-                let df = match rest {
-                    Some(df) => df,
-                    None => empty.to_frame()?,
-                };
-                self.emit(&df)?;
-            }
-            _ => {}
-        }
-        let w = self.writer.take().expect("emitted above");
-        w.finish().map_err(|e| self.polars_err(e))?;
-        drop(w);
+    /// Moves the file into place.
+    pub fn finish(mut self) -> Result<(), FrameError> {
+        let file = self.file.take().expect("open until finished");
+        file.sync_all().map_err(|source| FrameError::Io {
+            file: self.tmp.clone(),
+            source,
+        })?;
+        drop(file);
         std::fs::rename(&self.tmp, &self.path).map_err(|source| FrameError::Io {
             file: self.path.clone(),
             source,
-        })?;
-        Ok(self.rows)
+        })
     }
 }
 
-impl Drop for TableWriter {
+impl Drop for CsvAppender {
     fn drop(&mut self) {
-        // An unfinished file (an error on the way) leaves no temporary behind.
-        if self.writer.is_some() {
+        if self.file.take().is_some() {
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
@@ -680,39 +1027,73 @@ mod tests {
     }
 
     #[test]
-    fn table_writer_bytes_depend_on_the_rows_not_the_batches() {
+    fn merged_bytes_depend_on_the_rows_not_the_parts() {
         let dir =
-            std::env::temp_dir().join(format!("broadside-frames-writer-{}", std::process::id()));
+            std::env::temp_dir().join(format!("broadside-frames-merge-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let n = 2 * ROW_GROUP_ROWS as u64 + 37;
-        let write = |name: &str, cuts: &[u64]| {
+        let part = |name: &str, ids: &[u64]| {
             let p = dir.join(name);
-            let mut w = TableWriter::create(&p);
-            let mut lo = 0;
-            for &hi in cuts.iter().chain([n].iter()) {
-                w.write(&rows(lo, hi)).unwrap();
-                lo = hi;
-            }
-            assert_eq!(w.finish(&rows(0, 0)).unwrap(), n as usize);
-            std::fs::read(&p).unwrap()
+            let t = rows(0, 1000);
+            t.take(&ids.iter().map(|&i| i as usize).collect::<Vec<_>>())
+                .write_parquet(&p)
+                .unwrap();
+            p
         };
-        let one = write("one.parquet", &[]);
-        let many = write("many.parquet", &[1, 7, 499, 500, 501, 999, 1000, 1030]);
-        assert_eq!(one, many, "same rows, other batches: same file");
-        let back = Table::read_parquet(&dir.join("many.parquet")).unwrap();
+        let n = 1000;
+        let merge = |name: &str, parts: &[PathBuf], group: usize| {
+            let p = dir.join(name);
+            let r = write_merged(parts, &p, 0..n, &rows(0, 0), group, None).unwrap();
+            (r, std::fs::read(&p).ok())
+        };
+        let whole = [part("whole.parquet", &(0..n).collect::<Vec<_>>())];
+        let (r, one) = merge("one.parquet", &whole, 300);
+        assert_eq!(r, Ok(n as usize));
+        // Consecutive blocks, one id twice; interleaved parts (another
+        // block layout), in no order inside: the same bytes.
+        let blocks = [
+            part("a.parquet", &(0..400).collect::<Vec<_>>()),
+            part("b.parquet", &(399..700).collect::<Vec<_>>()),
+            part("c.parquet", &(700..n).collect::<Vec<_>>()),
+        ];
+        let odd: Vec<u64> = (0..n).filter(|i| i % 2 == 1).rev().collect();
+        let even: Vec<u64> = (0..n).filter(|i| i % 2 == 0).collect();
+        let interleaved = [part("odd.parquet", &odd), part("even.parquet", &even)];
+        for (name, parts) in [
+            ("blocks.parquet", &blocks[..]),
+            ("mixed.parquet", &interleaved[..]),
+        ] {
+            let (r, bytes) = merge(name, parts, 300);
+            assert_eq!(r, Ok(n as usize));
+            assert_eq!(bytes, one, "{name}: same rows, other parts: same file");
+        }
+        let back = Table::read_parquet(&dir.join("mixed.parquet")).unwrap();
         assert_eq!(back, rows(0, n));
-        // No rows: the template's columns, and nothing left behind.
+        // A missing id or one outside the range: refused, nothing written.
+        let gap = [blocks[0].clone(), blocks[2].clone()];
+        let (r, bytes) = merge("gap.parquet", &gap, 300);
+        assert_eq!(
+            r,
+            Err("sample 400 is missing (expected samples 300..600)".into())
+        );
+        assert_eq!(bytes, None);
+        let p = dir.join("short.parquet");
+        let r = write_merged(&blocks, &p, 0..900, &rows(0, 0), 300, None).unwrap();
+        assert!(
+            r.unwrap_err()
+                .contains("holds sample 999, outside samples 0..900")
+        );
+        assert!(!p.exists());
+        // No rows: the template's columns.
         let p = dir.join("empty.parquet");
-        assert_eq!(TableWriter::create(&p).finish(&rows(0, 0)).unwrap(), 0);
+        assert_eq!(
+            write_merged(&[], &p, 0..0, &rows(0, 0), 300, None).unwrap(),
+            Ok(0)
+        );
         assert_eq!(Table::read_parquet(&p).unwrap().names, rows(0, 0).names);
-        // An unfinished writer leaves no temporary file.
-        let mut w = TableWriter::create(&dir.join("dropped.parquet"));
-        w.write(&rows(0, n)).unwrap();
-        drop(w);
         let left: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-            .filter(|f| f.starts_with("dropped"))
+            .filter(|f| f.contains("tmp"))
             .collect();
         assert!(left.is_empty(), "left behind: {left:?}");
         let _ = std::fs::remove_dir_all(&dir);

@@ -4,15 +4,18 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use broadside_frames::study::{Frame, Table, Values};
+use broadside_frames::study::{
+    ColumnSource, ColumnTap, CsvAppender, Kind, MERGE_GROUP_ROWS, Table, Values, write_columns,
+};
 use serde_json::json;
 
 use crate::file::{ColumnRole, RankBy};
-use crate::sensitivity::correlation_sensitivity_columns;
-use crate::{Bootstrap, RunError, RunReport, Study, sobol_indices};
+use crate::sensitivity::correlation_streamed;
+use crate::stream::{ColumnFile, ColumnReader, ExternalSort, Record, RecordFile, ranks_into};
+use crate::{Bootstrap, RunError, RunReport, Study, StudyError, sobol_indices};
 
 /// One ranked layout.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ranked {
     pub layout_id: u64,
     pub objective: f64,
@@ -38,47 +41,156 @@ pub fn analysis_outputs(study: &Study) -> Vec<String> {
 }
 
 /// What the ranking and the sensitivity analysis read of the finished runs,
-/// a row per sample in id order: the flags and [`analysis_outputs`] as
-/// plain vectors (a byte a flag, 8 bytes a value; the factor values are
-/// the study's design). Everything else stays in `runs.parquet`.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// a value per sample in id order: the flags and [`analysis_outputs`],
+/// spilled to scratch files in the output folder while `runs.parquet` is
+/// written (see [`AnalysisRuns::tap`]) and read back in order, so memory
+/// does not grow with the runs. The files go when this is dropped. The
+/// factor values are the study's design.
 pub struct AnalysisRuns {
     /// Sample id of the first row: row `r` is sample `first_id + r`.
     pub first_id: usize,
-    /// `status == "ok"`, one per row.
-    pub ok: Vec<bool>,
-    /// `depth_reached` (a null as false), one per row.
-    pub depth_reached: Vec<bool>,
-    /// Names of [`AnalysisRuns::values`].
+    /// Names of the output columns kept.
     pub names: Vec<String>,
-    /// One column per name, one value per row (a null or a missing column as NaN).
-    pub values: Vec<Vec<f64>>,
+    /// `status == "ok"` (1 or 0), `depth_reached` (1 or 0, a null 0), then
+    /// one column per name (a null as NaN).
+    files: Vec<ColumnFile>,
+    ok: usize,
+}
+
+impl std::fmt::Debug for AnalysisRuns {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AnalysisRuns")
+            .field("first_id", &self.first_id)
+            .field("names", &self.names)
+            .field("len", &self.len())
+            .field("ok", &self.ok)
+            .finish()
+    }
+}
+
+/// The [`ColumnTap`] that fills an [`AnalysisRuns`] while a merge writes
+/// `runs.parquet`.
+pub struct AnalysisTap {
+    runs: std::sync::Mutex<(AnalysisRuns, Option<String>)>,
+}
+
+impl AnalysisTap {
+    /// The runs seen, or the first error met.
+    pub fn finish(self: std::sync::Arc<Self>) -> Result<AnalysisRuns, String> {
+        let tap = std::sync::Arc::try_unwrap(self)
+            .map_err(|_| "the merge still holds the analysis columns".to_string())?;
+        let (mut runs, err) = tap.runs.into_inner().map_err(|e| e.to_string())?;
+        if let Some(e) = err {
+            return Err(e);
+        }
+        for f in &mut runs.files {
+            f.finish().map_err(|e| e.to_string())?;
+        }
+        let n = runs.files[0].len();
+        if let Some(f) = runs.files.iter().find(|f| f.len() != n) {
+            return Err(format!(
+                "the analysis columns hold {} and {n} runs",
+                f.len()
+            ));
+        }
+        Ok(runs)
+    }
+}
+
+impl ColumnTap for AnalysisTap {
+    fn wants(&self, name: &str) -> bool {
+        let g = self.runs.lock().expect("not poisoned");
+        name == "status" || name == "depth_reached" || g.0.names.iter().any(|n| n == name)
+    }
+
+    fn column(
+        &self,
+        name: &str,
+        _rows: std::ops::Range<u64>,
+        values: &Values,
+    ) -> Result<(), String> {
+        let mut g = self.runs.lock().map_err(|e| e.to_string())?;
+        let (runs, err) = &mut *g;
+        if err.is_some() {
+            return Ok(());
+        }
+        let mut put = |k: usize, v: &mut dyn Iterator<Item = f64>| -> std::io::Result<()> {
+            for x in v {
+                runs.files[k].push(x)?;
+            }
+            Ok(())
+        };
+        let r = match (name, values) {
+            ("status", Values::Str(s)) => {
+                runs.ok += s.iter().filter(|s| *s == "ok").count();
+                put(0, &mut s.iter().map(|s| f64::from(u8::from(s == "ok"))))
+            }
+            ("depth_reached", Values::Bool(b)) => put(
+                1,
+                &mut b.iter().map(|b| f64::from(u8::from(b.unwrap_or(false)))),
+            ),
+            (n, v) => match runs.names.iter().position(|m| m == n) {
+                Some(k) => match v {
+                    Values::F64(c) => put(2 + k, &mut c.iter().map(|x| x.unwrap_or(f64::NAN))),
+                    Values::U64(c) => put(
+                        2 + k,
+                        &mut c.iter().map(|x| x.map_or(f64::NAN, |x| x as f64)),
+                    ),
+                    Values::U32(c) => {
+                        put(2 + k, &mut c.iter().map(|x| x.map_or(f64::NAN, f64::from)))
+                    }
+                    _ => return Err(format!("column {n} is not numeric")),
+                },
+                None => Ok(()),
+            },
+        };
+        if let Err(e) = r {
+            *err = Some(format!("writing the analysis columns: {e}"));
+        }
+        Ok(())
+    }
 }
 
 impl AnalysisRuns {
-    /// No rows yet; the first row will be sample `first_id`.
-    pub fn new(study: &Study, first_id: usize) -> Self {
-        Self::with_outputs(analysis_outputs(study), first_id)
-    }
-
-    /// No rows yet, keeping the columns `names` besides the flags.
-    pub fn with_outputs(names: Vec<String>, first_id: usize) -> Self {
-        AnalysisRuns {
-            first_id,
-            ok: Vec::new(),
-            depth_reached: Vec::new(),
-            values: vec![Vec::new(); names.len()],
-            names,
+    /// A tap for a merge of samples from `first_id` on, spilling into `dir`.
+    pub fn tap(
+        study: &Study,
+        dir: &Path,
+        first_id: usize,
+    ) -> std::io::Result<std::sync::Arc<AnalysisTap>> {
+        let names = analysis_outputs(study);
+        let pid = std::process::id();
+        let mut files = Vec::with_capacity(names.len() + 2);
+        for k in 0..names.len() + 2 {
+            files.push(ColumnFile::create(
+                dir.join(format!(".analysis-{k}.f64.tmp{pid}")),
+            )?);
         }
+        Ok(std::sync::Arc::new(AnalysisTap {
+            runs: std::sync::Mutex::new((
+                AnalysisRuns {
+                    first_id,
+                    names,
+                    files,
+                    ok: 0,
+                },
+                None,
+            )),
+        }))
     }
 
     /// Number of rows.
     pub fn len(&self) -> usize {
-        self.ok.len()
+        self.files[0].len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.ok.is_empty()
+        self.len() == 0
+    }
+
+    /// Rows whose status is ok.
+    pub fn ok_count(&self) -> usize {
+        self.ok
     }
 
     /// Sample id of row `r`.
@@ -86,54 +198,51 @@ impl AnalysisRuns {
         self.first_id + r
     }
 
-    /// Room for `additional` more rows (no reallocation while they are appended).
-    pub fn reserve(&mut self, additional: usize) {
-        self.ok.reserve_exact(additional);
-        self.depth_reached.reserve_exact(additional);
-        self.values
-            .iter_mut()
-            .for_each(|v| v.reserve_exact(additional));
+    /// The rows in order.
+    pub fn reader(&self) -> std::io::Result<RunsReader> {
+        Ok(RunsReader {
+            files: self
+                .files
+                .iter()
+                .map(ColumnFile::reader)
+                .collect::<std::io::Result<_>>()?,
+        })
     }
 
-    /// The column `name` (NaN for every row if it is not one of [`AnalysisRuns::names`]).
-    pub fn column(&self, name: &str) -> std::borrow::Cow<'_, [f64]> {
-        match self.names.iter().position(|n| n == name) {
-            Some(k) => std::borrow::Cow::Borrowed(&self.values[k]),
-            None => std::borrow::Cow::Owned(vec![f64::NAN; self.len()]),
-        }
-    }
-
-    /// Appends the rows of a runs table whose sample ids follow on from
-    /// the rows held (`first_id + len`, `+ 1`, ...); returns false, adding
-    /// nothing, if they do not (a run is missing or out of order).
-    pub fn append(&mut self, t: &Table) -> bool {
-        let h = t.height();
-        let ids = t.u64s("sample_id").unwrap_or_default();
-        let next = self.id(self.len()) as u64;
-        if ids.len() != h || ids.iter().enumerate().any(|(k, &i)| i != next + k as u64) {
-            return false;
-        }
-        match t.get("status") {
-            Some(Values::Str(s)) => self.ok.extend(s.iter().map(|s| s == "ok")),
-            _ => self.ok.extend(std::iter::repeat_n(false, h)),
-        }
-        match t.get("depth_reached") {
-            Some(Values::Bool(b)) => self
-                .depth_reached
-                .extend(b.iter().map(|b| b.unwrap_or(false))),
-            _ => self.depth_reached.extend(std::iter::repeat_n(false, h)),
-        }
-        for (n, v) in self.names.iter().zip(self.values.iter_mut()) {
-            match t.f64s(n) {
-                Some(c) => v.extend_from_slice(&c),
-                None => v.extend(std::iter::repeat_n(f64::NAN, h)),
-            }
-        }
-        true
+    /// Index of output `name` in a [`RunRow`]'s values, if kept.
+    pub fn output(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
     }
 }
 
-/// The columns of the runs table that [`AnalysisRuns::append`] reads.
+/// The rows of an [`AnalysisRuns`], one at a time.
+pub struct RunsReader {
+    files: Vec<ColumnReader>,
+}
+
+/// One row of an [`AnalysisRuns`].
+#[derive(Clone, Debug, Default)]
+pub struct RunRow {
+    pub ok: bool,
+    pub depth_reached: bool,
+    /// One value per [`AnalysisRuns::names`].
+    pub values: Vec<f64>,
+}
+
+impl RunsReader {
+    /// The next row into `row`.
+    pub fn next_into(&mut self, row: &mut RunRow) -> std::io::Result<()> {
+        row.ok = self.files[0].next_value()? == 1.0;
+        row.depth_reached = self.files[1].next_value()? == 1.0;
+        row.values.clear();
+        for f in &mut self.files[2..] {
+            row.values.push(f.next_value()?);
+        }
+        Ok(())
+    }
+}
+
+/// The columns of the runs table that the analysis reads.
 pub fn analysis_columns(study: &Study) -> Vec<String> {
     let mut v: Vec<String> = ["sample_id", "status", "depth_reached"]
         .into_iter()
@@ -143,55 +252,93 @@ pub fn analysis_columns(study: &Study) -> Vec<String> {
     v
 }
 
-/// Layouts best first: constraints met, then smallest objective, then
+impl Record for Ranked {
+    const SIZE: usize = 33;
+    fn put(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.layout_id.to_le_bytes());
+        out.extend_from_slice(&self.objective.to_le_bytes());
+        out.push(u8::from(self.constraints_met));
+        out.extend_from_slice(&self.cost.to_le_bytes());
+        out.extend_from_slice(&(self.sample as u64).to_le_bytes());
+    }
+    fn get(b: &[u8]) -> Self {
+        let u = |i: usize| u64::from_le_bytes(b[i..i + 8].try_into().expect("8 bytes"));
+        Ranked {
+            layout_id: u(0),
+            objective: f64::from_bits(u(8)),
+            constraints_met: b[16] == 1,
+            cost: f64::from_bits(u(17)),
+            sample: u(25) as usize,
+        }
+    }
+}
+
+type RankCmp = fn(&Ranked, &Ranked) -> std::cmp::Ordering;
+
+/// Best first: constraints met, then smallest objective (NaN last), then
 /// smallest cost, then layout id.
-// One index runs over several parallel columns of the runs table.
-#[allow(clippy::needless_range_loop)]
-pub fn rank(study: &Study, runs: &AnalysisRuns) -> Vec<Ranked> {
+fn rank_order(a: &Ranked, b: &Ranked) -> std::cmp::Ordering {
+    b.constraints_met
+        .cmp(&a.constraints_met)
+        .then(a.objective.is_nan().cmp(&b.objective.is_nan()))
+        .then(a.objective.total_cmp(&b.objective))
+        .then(a.cost.total_cmp(&b.cost))
+        .then(a.layout_id.cmp(&b.layout_id))
+}
+
+/// The layouts, best first, in a scratch file of `dir`.
+pub struct Ranking {
+    file: RecordFile<Ranked>,
+}
+
+impl Ranking {
+    /// Number of layouts.
+    pub fn len(&self) -> usize {
+        self.file.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Layouts `start..start + count` of the ranking (fewer at the end).
+    pub fn get(&self, start: usize, count: usize) -> std::io::Result<Vec<Ranked>> {
+        self.file.read(start, count)
+    }
+}
+
+fn io_err(dir: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: dir.to_path_buf(),
+        source,
+    }
+}
+
+/// Layouts best first (constraints met, then the objective, the cost, the id), sorted out of core into a scratch
+/// file of `dir`: a layout's objective is its run's (the worst or mean
+/// over its crossed levels), its constraints those of all its runs.
+pub fn rank(study: &Study, runs: &AnalysisRuns, dir: &Path) -> Result<Ranking, RunError> {
     let n = runs.len();
-    let layout = |r: usize| study.layout_id(runs.id(r));
-    let ok = &runs.ok;
-    let obj = runs.column(&study.file.objective.output);
-    let intr = runs.column("peak_station_intrusion_m");
-    let force = runs.column("peak_contact_force_n");
-    let depth = &runs.depth_reached;
+    let e = io_err(dir);
+    let obj = runs.output(&study.file.objective.output);
+    let intr = runs.output("peak_station_intrusion_m");
+    let force = runs.output("peak_contact_force_n");
     let c = &study.file.constraints;
     let mean = study
         .file
         .cross
         .as_ref()
         .is_some_and(|c| c.rank_by == RankBy::Mean);
-    let mut out: Vec<Ranked> = Vec::new();
-    let mut r = 0;
-    while r < n {
-        let l = layout(r);
-        let mut e = r;
-        while e < n && layout(e) == l {
-            e += 1;
-        }
-        let mut values = Vec::new();
-        let mut met = true;
-        for i in r..e {
-            if !ok[i] {
-                values.push(f64::NAN);
-                met = false;
-                continue;
-            }
-            values.push(if obj[i].is_finite() {
-                obj[i]
-            } else {
-                study.file.objective.missing_value
-            });
-            let over = |v: f64, m: f64| v.is_nan() || v > m;
-            if c.max_peak_station_intrusion_m
-                .is_some_and(|m| over(intr[i], m))
-                || c.max_peak_contact_force_n
-                    .is_some_and(|m| over(force[i], m))
-                || (c.forbid_depth_reached && depth[i])
-            {
-                met = false;
-            }
-        }
+    let pick = |row: &RunRow, k: Option<usize>| k.map_or(f64::NAN, |k| row.values[k]);
+    let mut sort: ExternalSort<Ranked, RankCmp> = ExternalSort::new(dir, ".ranking", rank_order);
+    let mut reader = runs.reader().map_err(&e)?;
+    let mut row = RunRow::default();
+    // The layout being read: id, first sample, its runs' objectives, constraints met.
+    let mut layout: Option<(u64, usize, Vec<f64>, bool)> = None;
+    let mut values_row = Vec::new();
+    let mut flush = |(id, sample, values, met): (u64, usize, Vec<f64>, bool),
+                     sort: &mut ExternalSort<Ranked, RankCmp>|
+     -> Result<(), RunError> {
         let objective = if values.iter().any(|v| v.is_nan()) {
             f64::NAN
         } else if mean {
@@ -199,25 +346,56 @@ pub fn rank(study: &Study, runs: &AnalysisRuns) -> Vec<Ranked> {
         } else {
             values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         };
-        let sample = runs.id(r);
-        out.push(Ranked {
-            layout_id: l,
+        study.row_into(sample, &mut values_row);
+        sort.push(Ranked {
+            layout_id: id,
             objective,
             constraints_met: met,
-            cost: study.cost(study.row(sample)),
+            cost: study.cost(&values_row),
             sample,
+        })
+        .map_err(io_err(dir))
+    };
+    for r in 0..n {
+        reader.next_into(&mut row).map_err(&e)?;
+        let i = runs.id(r);
+        let l = study.layout_id(i);
+        if layout.as_ref().is_some_and(|x| x.0 != l) {
+            flush(layout.take().expect("checked"), &mut sort)?;
+        }
+        let cur = layout.get_or_insert_with(|| (l, i, Vec::new(), true));
+        if !row.ok {
+            cur.2.push(f64::NAN);
+            cur.3 = false;
+            continue;
+        }
+        let o = pick(&row, obj);
+        cur.2.push(if o.is_finite() {
+            o
+        } else {
+            study.file.objective.missing_value
         });
-        r = e;
+        let over = |v: f64, m: f64| v.is_nan() || v > m;
+        if c.max_peak_station_intrusion_m
+            .is_some_and(|m| over(pick(&row, intr), m))
+            || c.max_peak_contact_force_n
+                .is_some_and(|m| over(pick(&row, force), m))
+            || (c.forbid_depth_reached && row.depth_reached)
+        {
+            cur.3 = false;
+        }
     }
-    out.sort_by(|a, b| {
-        b.constraints_met
-            .cmp(&a.constraints_met)
-            .then(a.objective.is_nan().cmp(&b.objective.is_nan()))
-            .then(a.objective.total_cmp(&b.objective))
-            .then(a.cost.total_cmp(&b.cost))
-            .then(a.layout_id.cmp(&b.layout_id))
-    });
-    out
+    if let Some(l) = layout.take() {
+        flush(l, &mut sort)?;
+    }
+    let pid = std::process::id();
+    let mut file = RecordFile::create(dir.join(format!(".ranking.tmp{pid}"))).map_err(&e)?;
+    let mut sorted = sort.sorted().map_err(&e)?;
+    while let Some(r) = sorted.next_record().map_err(&e)? {
+        file.push(&r).map_err(&e)?;
+    }
+    file.finish().map_err(&e)?;
+    Ok(Ranking { file })
 }
 
 /// The layout's factor columns (the crossed key is not a layout factor).
@@ -227,29 +405,129 @@ fn layout_columns(study: &Study) -> Vec<usize> {
         .collect()
 }
 
-/// `ranking.parquet` / `ranking.csv`.
-pub fn ranking_table(study: &Study, ranked: &[Ranked]) -> Frame {
-    let mut t = Frame::new();
-    t.u64("rank", (1..=ranked.len() as u64).collect());
-    t.u64("layout_id", ranked.iter().map(|r| r.layout_id).collect());
-    t.opt_f64(
-        "objective_mps",
-        ranked
-            .iter()
-            .map(|r| r.objective.is_finite().then_some(r.objective)),
-    );
-    t.bool(
-        "constraints_met",
-        ranked.iter().map(|r| r.constraints_met).collect(),
-    );
-    t.f64("cost", ranked.iter().map(|r| r.cost).collect());
+/// The columns of `ranking.parquet` / `ranking.csv`.
+fn ranking_schema(study: &Study) -> Vec<(String, Kind)> {
+    let mut v = vec![
+        ("rank".to_string(), Kind::U64),
+        ("layout_id".to_string(), Kind::U64),
+        ("objective_mps".to_string(), Kind::F64),
+        ("constraints_met".to_string(), Kind::Bool),
+        ("cost".to_string(), Kind::F64),
+    ];
     for c in layout_columns(study) {
-        t.f64(
-            &study.columns[c].key,
-            ranked.iter().map(|r| study.row(r.sample)[c]).collect(),
-        );
+        v.push((study.columns[c].key.clone(), Kind::F64));
+    }
+    v
+}
+
+/// Rows of `ranking.parquet` / `ranking.csv` for the layouts `ranked`,
+/// ranked from `first_rank` on.
+pub fn ranking_table(study: &Study, ranked: &[Ranked], first_rank: u64) -> Table {
+    let mut t = Table::new();
+    t.push(
+        "rank",
+        Values::U64(
+            (0..ranked.len() as u64)
+                .map(|k| Some(first_rank + k))
+                .collect(),
+        ),
+    );
+    t.push(
+        "layout_id",
+        Values::U64(ranked.iter().map(|r| Some(r.layout_id)).collect()),
+    );
+    t.push(
+        "objective_mps",
+        Values::F64(
+            ranked
+                .iter()
+                .map(|r| r.objective.is_finite().then_some(r.objective))
+                .collect(),
+        ),
+    );
+    t.push(
+        "constraints_met",
+        Values::Bool(ranked.iter().map(|r| Some(r.constraints_met)).collect()),
+    );
+    t.push(
+        "cost",
+        Values::F64(ranked.iter().map(|r| Some(r.cost)).collect()),
+    );
+    let cols = layout_columns(study);
+    let mut vals: Vec<Vec<Option<f64>>> = vec![Vec::with_capacity(ranked.len()); cols.len()];
+    let mut row = Vec::new();
+    for r in ranked {
+        study.row_into(r.sample, &mut row);
+        vals.iter_mut()
+            .zip(&cols)
+            .for_each(|(v, &c)| v.push(Some(row[c])));
+    }
+    for (&c, v) in cols.iter().zip(vals) {
+        t.push(study.columns[c].key.clone(), Values::F64(v));
     }
     t
+}
+
+/// Layouts per block of the ranking's tables.
+const RANKING_BLOCK: usize = 1024;
+
+/// The columns of `ranking.parquet`, a block of layouts at a time.
+struct RankingColumns {
+    study: std::sync::Arc<Study>,
+    ranking: std::sync::Arc<Ranking>,
+}
+
+impl ColumnSource for RankingColumns {
+    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> Result<Values, String> {
+        let mut out: Option<Values> = None;
+        let mut at = rows.start as usize;
+        while at < rows.end as usize {
+            let count = RANKING_BLOCK.min(rows.end as usize - at);
+            let ranked = self.ranking.get(at, count).map_err(|e| e.to_string())?;
+            let t = ranking_table(&self.study, &ranked, at as u64 + 1);
+            let v = t.columns.into_iter().nth(c).ok_or("no such column")?;
+            match &mut out {
+                None => out = Some(v),
+                Some(o) => {
+                    o.append(&v);
+                }
+            }
+            at += count;
+        }
+        out.ok_or_else(|| "an empty row group".to_string())
+    }
+}
+
+/// `ranking.parquet` and `ranking.csv`, written a block of layouts at a time.
+fn write_ranking(study: &Study, ranking: Ranking, out: &Path) -> Result<(), RunError> {
+    let ranking = std::sync::Arc::new(ranking);
+    let schema = ranking_schema(study);
+    write_columns(
+        &out.join("ranking.parquet"),
+        &schema,
+        ranking.len() as u64,
+        MERGE_GROUP_ROWS,
+        std::sync::Arc::new(RankingColumns {
+            study: std::sync::Arc::new(study.clone()),
+            ranking: ranking.clone(),
+        }),
+    )?;
+    let e = io_err(out);
+    let mut csv = CsvAppender::create(&out.join("ranking.csv"))?;
+    let mut at = 0;
+    loop {
+        let ranked = ranking.get(at, RANKING_BLOCK).map_err(&e)?;
+        if ranked.is_empty() && at > 0 {
+            break;
+        }
+        csv.write(&ranking_table(study, &ranked, at as u64 + 1))?;
+        at += ranked.len();
+        if ranked.is_empty() {
+            break;
+        }
+    }
+    csv.finish()?;
+    Ok(())
 }
 
 /// One row of the sensitivity table.
@@ -264,11 +542,28 @@ pub struct SensRow {
     pub contains_zero: bool,
 }
 
+/// Called for each usable row of a pass: its index among them, its factor
+/// values and its output.
+type RowVisitor<'a> = dyn FnMut(usize, &[f64], f64) -> std::io::Result<()> + 'a;
+
 /// PRCC and SRC of each output on the factor columns (less the last width
 /// of the composition, which the others fix, and constant columns); Sobol
 /// indices on the hypercube columns of a Saltelli design. Analyses that
 /// cannot be done (too few ok runs, a constant output) are noted.
-pub fn sensitivity(study: &Study, runs: &AnalysisRuns) -> (Vec<SensRow>, Vec<String>) {
+///
+/// Out of core: the factor values are computed from the design row by row,
+/// the outputs read from `runs`' files, the ranks of each column sorted
+/// through scratch files in `dir` (an external merge sort); the correlation
+/// analysis then passes over the rows in order, with a Poisson bootstrap
+/// (see [`correlation_sensitivity`](crate::correlation_sensitivity)).
+/// Only Sobol indices hold their output column in memory (a Saltelli
+/// design is stored anyway).
+pub fn sensitivity(
+    study: &Study,
+    runs: &AnalysisRuns,
+    dir: &Path,
+) -> Result<(Vec<SensRow>, Vec<String>), RunError> {
+    let e = io_err(dir);
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     let s = &study.file.sensitivity;
@@ -278,31 +573,135 @@ pub fn sensitivity(study: &Study, runs: &AnalysisRuns) -> (Vec<SensRow>, Vec<Str
         seed: study.file.seed,
     };
     let n = runs.len();
-    // The factor values of row `r` are the design's (the runs table holds copies).
-    let x = |r: usize, c: usize| study.row(runs.id(r))[c];
     let last_width = study
         .columns
         .iter()
         .rposition(|c| matches!(c.role, ColumnRole::Width { .. }));
+    // Columns that vary over the runs.
+    let mut first = Vec::new();
+    let mut row = Vec::new();
+    let mut varies = vec![false; study.columns.len()];
+    for r in 0..n {
+        study.row_into(runs.id(r), &mut row);
+        if r == 0 {
+            first.clone_from(&row);
+        }
+        varies
+            .iter_mut()
+            .zip(row.iter().zip(&first))
+            .for_each(|(v, (a, b))| *v |= a != b);
+    }
     let factor_cols: Vec<usize> = (0..study.columns.len())
-        .filter(|&c| Some(c) != last_width)
-        .filter(|&c| (0..n).any(|r| x(r, c) != x(0, c)))
+        .filter(|&c| Some(c) != last_width && varies[c])
         .collect();
+    let pid = std::process::id();
     for out in &s.outputs {
-        let y = runs.column(out);
+        let Some(k) = runs.output(out) else {
+            notes.push(format!("{out}: not a metric of the runs"));
+            continue;
+        };
         if !factor_cols.is_empty() {
-            // Column-major, usable rows only: what the analysis works on,
-            // without a row-major copy of the design first.
-            let usable: Vec<usize> = (0..n)
-                .filter(|&r| y[r].is_finite() && factor_cols.iter().all(|&c| x(r, c).is_finite()))
-                .collect();
-            let mut cols: Vec<Vec<f64>> = factor_cols
-                .iter()
-                .map(|&c| usable.iter().map(|&r| x(r, c)).collect())
-                .collect();
-            cols.push(usable.iter().map(|&r| y[r]).collect());
-            drop(usable);
-            match correlation_sensitivity_columns(cols, n, &boot) {
+            // Pass over the usable rows in order: (sample, x, y) of each.
+            let usable_rows = |f: &mut RowVisitor<'_>| -> std::io::Result<usize> {
+                let mut reader = runs.reader()?;
+                let mut rr = RunRow::default();
+                let mut row = Vec::new();
+                let mut x = vec![0.0; factor_cols.len()];
+                let mut used = 0;
+                for r in 0..n {
+                    reader.next_into(&mut rr)?;
+                    let y = rr.values[k];
+                    if !y.is_finite() {
+                        continue;
+                    }
+                    study.row_into(runs.id(r), &mut row);
+                    x.iter_mut()
+                        .zip(&factor_cols)
+                        .for_each(|(v, &c)| *v = row[c]);
+                    if x.iter().all(|v| v.is_finite()) {
+                        f(used, &x, y)?;
+                        used += 1;
+                    }
+                }
+                Ok(used)
+            };
+            let used = usable_rows(&mut |_, _, _| Ok(())).map_err(&e)?;
+            let m = factor_cols.len() + 1;
+            // The ranks of every column among the usable rows.
+            let mut rank_files = Vec::with_capacity(m);
+            for j in 0..m {
+                let mut file =
+                    ColumnFile::create(dir.join(format!(".rank-{j}.f64.tmp{pid}"))).map_err(&e)?;
+                let mut col =
+                    ColumnFile::create(dir.join(format!(".column.f64.tmp{pid}"))).map_err(&e)?;
+                usable_rows(&mut |_, x, y| col.push(if j + 1 < m { x[j] } else { y }))
+                    .map_err(&e)?;
+                col.finish().map_err(&e)?;
+                let mut values = col.reader().map_err(&e)?;
+                ranks_into(dir, used, |_| values.next_value(), &mut file).map_err(&e)?;
+                rank_files.push(file);
+            }
+            // Rows handed out in order, pass after pass.
+            struct Pass {
+                next: usize,
+                rows: std::vec::IntoIter<(Vec<f64>, f64)>,
+                reader: Option<RunsReader>,
+                sample: usize,
+                ranks: Vec<ColumnReader>,
+            }
+            let state = std::sync::Mutex::new(Pass {
+                next: 0,
+                rows: Vec::new().into_iter(),
+                reader: None,
+                sample: 0,
+                ranks: Vec::new(),
+            });
+            let row_at =
+                |r: usize, values: &mut [f64], ranks: &mut [f64]| -> Result<(), StudyError> {
+                    let io = |e: std::io::Error| StudyError::Io(e.to_string());
+                    let mut st = state.lock().expect("not poisoned");
+                    if r == 0 {
+                        st.reader = Some(runs.reader().map_err(io)?);
+                        st.sample = 0;
+                        st.ranks = rank_files
+                            .iter()
+                            .map(ColumnFile::reader)
+                            .collect::<std::io::Result<_>>()
+                            .map_err(io)?;
+                        st.next = 0;
+                        st.rows = Vec::new().into_iter();
+                    }
+                    assert_eq!(r, st.next, "rows are read in order");
+                    st.next += 1;
+                    let mut rr = RunRow::default();
+                    let mut row = Vec::new();
+                    loop {
+                        let i = st.sample;
+                        st.sample += 1;
+                        st.reader
+                            .as_mut()
+                            .expect("started")
+                            .next_into(&mut rr)
+                            .map_err(io)?;
+                        let y = rr.values[k];
+                        if !y.is_finite() {
+                            continue;
+                        }
+                        study.row_into(runs.id(i), &mut row);
+                        if factor_cols.iter().all(|&c| row[c].is_finite()) {
+                            for (v, &c) in values.iter_mut().zip(&factor_cols) {
+                                *v = row[c];
+                            }
+                            values[m - 1] = y;
+                            break;
+                        }
+                    }
+                    for (q, f) in ranks.iter_mut().zip(st.ranks.iter_mut()) {
+                        *q = f.next_value().map_err(io)?;
+                    }
+                    Ok(())
+                };
+            match correlation_streamed(m, used, n, &row_at, &boot) {
                 Ok(rep) => {
                     for f in &rep.factors {
                         let name = study.columns[factor_cols[f.factor]].key.clone();
@@ -319,10 +718,23 @@ pub fn sensitivity(study: &Study, runs: &AnalysisRuns) -> (Vec<SensRow>, Vec<Str
                         }
                     }
                 }
+                Err(StudyError::Io(m)) => {
+                    return Err(RunError::Io {
+                        path: dir.to_path_buf(),
+                        source: std::io::Error::other(m),
+                    });
+                }
                 Err(e) => notes.push(format!("{out}: no PRCC/SRC: {e}")),
             }
         }
         if let Some((n_base, d)) = study.saltelli {
+            let mut y = Vec::with_capacity(n);
+            let mut reader = runs.reader().map_err(&e)?;
+            let mut rr = RunRow::default();
+            for _ in 0..n {
+                reader.next_into(&mut rr).map_err(&e)?;
+                y.push(rr.values[k]);
+            }
             match sobol_indices(n_base, d, &y, &boot) {
                 Ok(rep) => {
                     for f in &rep.factors {
@@ -343,7 +755,7 @@ pub fn sensitivity(study: &Study, runs: &AnalysisRuns) -> (Vec<SensRow>, Vec<Str
             }
         }
     }
-    (rows, notes)
+    Ok((rows, notes))
 }
 
 /// `sensitivity.parquet`.
@@ -386,18 +798,14 @@ pub fn write_outputs(
     report: Option<&RunReport>,
     wall_s: f64,
 ) -> Result<String, RunError> {
-    let mut ranked = rank(study, runs);
-    let n_layouts = ranked.len();
-    let mut rt = ranking_table(study, &ranked).finish()?;
-    broadside_frames::write_parquet(&mut rt, &out.join("ranking.parquet"))?;
-    broadside_frames::write_csv(&mut rt, &out.join("ranking.csv"))?;
-    drop(rt);
+    let ranking = rank(study, runs, out)?;
+    let n_layouts = ranking.len();
     // The summary prints the best five; the rest is in the files.
-    ranked.truncate(5);
-    ranked.shrink_to_fit();
-    let (sens, notes) = sensitivity(study, runs);
+    let ranked = ranking.get(0, 5).map_err(io_err(out))?;
+    write_ranking(study, ranking, out)?;
+    let (sens, notes) = sensitivity(study, runs, out)?;
     sensitivity_table(&sens).write_parquet(&out.join("sensitivity.parquet"))?;
-    let ok = runs.ok.iter().filter(|&&o| o).count();
+    let ok = runs.ok_count();
     let failed = runs.len() - ok;
     let throughput = report.map_or(0.0, |r| r.throughput);
     let j = json!({
@@ -484,6 +892,7 @@ fn summary(
         study.file.objective.output
     );
     let cols = layout_columns(study);
+    let row_of = |i: usize| study.row(i);
     for (k, r) in ranked.iter().take(5).enumerate() {
         let vals: Vec<String> = cols
             .iter()
@@ -491,7 +900,7 @@ fn summary(
                 format!(
                     "{}={:.4}",
                     short(&study.columns[c].key),
-                    study.row(r.sample)[c]
+                    row_of(r.sample)[c]
                 )
             })
             .collect();

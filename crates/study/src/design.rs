@@ -181,20 +181,156 @@ pub(crate) fn fill_lhs(n: usize, d: usize, rng: &mut Rng) -> Vec<f64> {
     x
 }
 
+/// Points of a design computed on demand, one at a time: what the study
+/// runs, tables and quality measures read, so that a design never has to be
+/// held whole (a [`LatinHypercube`] computes its points; a [`Design`] is
+/// one stored).
+pub trait PointSource: Sync {
+    /// Number of points.
+    fn n(&self) -> usize;
+    /// Number of coordinates of a point.
+    fn d(&self) -> usize;
+    /// Point `i` into `out` (`d` values). Panics if `i >= n`.
+    fn point_into(&self, i: usize, out: &mut [f64]);
+}
+
+impl PointSource for Design {
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn d(&self) -> usize {
+        self.d
+    }
+    fn point_into(&self, i: usize, out: &mut [f64]) {
+        out.copy_from_slice(self.row(i));
+    }
+}
+
+/// Rounds of the Feistel network of a [`Permutation`].
+const FEISTEL_ROUNDS: usize = 8;
+
+/// A keyed pseudo-random permutation of `0..n` evaluated point by point in
+/// constant memory: a balanced Feistel network on the `2h`-bit integers
+/// (the smallest even width holding `n - 1`), restricted to `0..n` by cycle
+/// walking (apply the network again until the value falls below `n`; on
+/// average fewer than four times). A Feistel network is a bijection
+/// whatever its round function, so the restriction is a bijection of
+/// `0..n`; the round function is SplitMix64's mixer of the half and a
+/// round key.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Permutation {
+    n: u64,
+    half: u32,
+    keys: [u64; FEISTEL_ROUNDS],
+}
+
+impl Permutation {
+    pub(crate) fn new(n: usize, rng: &mut Rng) -> Self {
+        let bits = 64 - (n.max(2) as u64 - 1).leading_zeros();
+        let half = bits.div_ceil(2).max(1);
+        let mut keys = [0; FEISTEL_ROUNDS];
+        keys.iter_mut().for_each(|k| *k = rng.next_u64());
+        Permutation {
+            n: n as u64,
+            half,
+            keys,
+        }
+    }
+
+    fn network(&self, x: u64) -> u64 {
+        let mask = (1u64 << self.half) - 1;
+        let (mut l, mut r) = (x >> self.half, x & mask);
+        for &k in &self.keys {
+            let mut z = r ^ k;
+            let f = crate::rng::splitmix64(&mut z) & mask;
+            (l, r) = (r, l ^ f);
+        }
+        (l << self.half) | r
+    }
+
+    /// The image of `i` (`i < n`).
+    pub(crate) fn apply(&self, i: usize) -> usize {
+        let mut x = self.network(i as u64);
+        while x >= self.n {
+            x = self.network(x);
+        }
+        x as usize
+    }
+}
+
+/// A plain (random) Latin hypercube computed point by point, in memory
+/// that does not depend on `n`: coordinate `j` of point `i` lies in stratum
+/// `pi_j(i)` of `n`, where each `pi_j` is an independent keyed permutation
+/// (a Feistel network restricted to `0..n` by cycle walking), at a uniform position inside it drawn from a
+/// counter-based hash of `(seed, j, i)`. So every column has exactly one
+/// point in each stratum, as for a shuffled hypercube. [`latin_hypercube`]
+/// stores its points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LatinHypercube {
+    n: usize,
+    d: usize,
+    columns: Vec<(Permutation, u64)>,
+}
+
+impl LatinHypercube {
+    /// `n` points in `[0, 1)^d` from `seed`. Errors when `n` or `d` is zero.
+    pub fn new(n: usize, d: usize, seed: u64) -> Result<Self, StudyError> {
+        check_size(n, d)?;
+        let columns = (0..d)
+            .map(|j| {
+                let mut rng = Rng::stream(seed, j as u64);
+                (Permutation::new(n, &mut rng), rng.next_u64())
+            })
+            .collect();
+        Ok(LatinHypercube { n, d, columns })
+    }
+
+    /// Coordinate `j` of point `i`.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (perm, key) = &self.columns[j];
+        let mut z = key ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        let u = (crate::rng::splitmix64(&mut z) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        stratum_point(perm.apply(i), self.n, u)
+    }
+
+    /// All points, stored.
+    pub fn to_design(&self) -> Design {
+        let mut x = vec![0.0; self.n * self.d];
+        for (i, row) in x.chunks_exact_mut(self.d).enumerate() {
+            self.point_into(i, row);
+        }
+        Design {
+            n: self.n,
+            d: self.d,
+            x,
+        }
+    }
+}
+
+impl PointSource for LatinHypercube {
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn d(&self) -> usize {
+        self.d
+    }
+    fn point_into(&self, i: usize, out: &mut [f64]) {
+        assert!(i < self.n, "point {i} out of 0..{}", self.n);
+        for (j, v) in out.iter_mut().enumerate() {
+            *v = self.get(i, j);
+        }
+    }
+}
+
 /// A plain (random) Latin hypercube of `n` points in `[0, 1)^d`: every column
 /// has exactly one point in each of the `n` strata `[k/n, (k+1)/n)`, columns
 /// are independent random permutations, and each point sits uniformly at
-/// random inside its stratum. The same `seed` always gives the same design.
+/// random inside its stratum. The same `seed` always gives the same design:
+/// the points of [`LatinHypercube::new`], stored.
 ///
 /// Errors when `n` or `d` is zero.
 pub fn latin_hypercube(n: usize, d: usize, seed: u64) -> Result<Design, StudyError> {
-    check_size(n, d)?;
-    let mut rng = Rng::new(seed);
-    Ok(Design {
-        n,
-        d,
-        x: fill_lhs(n, d, &mut rng),
-    })
+    Ok(LatinHypercube::new(n, d, seed)?.to_design())
 }
 
 /// `n` independent uniform points in `[0, 1)^d` (plain Monte Carlo), from
@@ -382,6 +518,59 @@ mod tests {
         for (n, d, seed) in [(1, 1, 0), (2, 3, 1), (10, 4, 2), (997, 7, 3)] {
             assert_latin(&latin_hypercube(n, d, seed).unwrap());
         }
+    }
+
+    #[test]
+    fn permutations_are_bijections_for_every_size() {
+        let mut rng = Rng::new(7);
+        for n in (1..=300).chain([1000, 1023, 1024, 1025, 65_537]) {
+            let p = Permutation::new(n, &mut rng);
+            let mut seen = vec![false; n];
+            for i in 0..n {
+                let k = p.apply(i);
+                assert!(k < n && !seen[k], "n {n}: {i} -> {k} twice or out of range");
+                seen[k] = true;
+            }
+        }
+    }
+
+    #[test]
+    fn on_demand_hypercube_fills_like_a_shuffled_one() {
+        // Same n and d, 8 seeds each: the mean squared centred discrepancy,
+        // minimum distance and column correlation of the keyed-permutation
+        // hypercube agree with those of Fisher-Yates shuffled columns
+        // (their spread over seeds is a few per cent).
+        let (n, d) = (500, 6);
+        let mean = |f: &dyn Fn(u64) -> Design| {
+            let qs: Vec<crate::Quality> = (0..8).map(|s| f(s).quality()).collect();
+            let m = |g: fn(&crate::Quality) -> f64| qs.iter().map(g).sum::<f64>() / 8.0;
+            (
+                m(|q| q.cd2),
+                m(|q| q.min_distance),
+                m(|q| q.max_abs_correlation),
+            )
+        };
+        let keyed = mean(&|s| latin_hypercube(n, d, s).unwrap());
+        let shuffled = mean(&|s| Design {
+            n,
+            d,
+            x: fill_lhs(n, d, &mut Rng::new(s)),
+        });
+        assert!(
+            (keyed.0 / shuffled.0 - 1.0).abs() < 0.1,
+            "CD2 {keyed:?} vs {shuffled:?}"
+        );
+        assert!(
+            (keyed.1 / shuffled.1 - 1.0).abs() < 0.25,
+            "min distance {keyed:?} vs {shuffled:?}"
+        );
+        assert!(
+            (keyed.2 / shuffled.2 - 1.0).abs() < 0.35,
+            "max |corr| {keyed:?} vs {shuffled:?}"
+        );
+        // A column pair's correlation is that of independent permutations:
+        // about N(0, 1/n), so well within 5 / sqrt(n).
+        assert!(keyed.2 < 5.0 / (n as f64).sqrt(), "{keyed:?}");
     }
 
     #[test]

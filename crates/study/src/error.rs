@@ -100,6 +100,9 @@ pub enum StudyError {
         /// The required sum (side length) \[m\].
         total: f64,
     },
+    /// A scratch file of an out-of-core analysis could not be read or written.
+    #[error("scratch file of the analysis: {0}")]
+    Io(String),
     /// Too few usable (finite) samples for the analysis.
     #[error("{usable} usable samples after dropping failed runs; at least {needed} needed")]
     TooFewSamples {

@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
 use crate::{
-    Design, EseOptions, Quality, RunError, SaltelliBase, WidthComposition, full_factorial,
-    latin_hypercube, saltelli, space_filling_lhs,
+    Design, EseOptions, LatinHypercube, PointSource, Quality, RunError, SaltelliBase,
+    WidthComposition, full_factorial, quality_of, saltelli, space_filling_lhs,
 };
 
 /// The study file as written.
@@ -303,11 +303,17 @@ pub struct Study {
     /// Number of zones of car B.
     pub b_zones: usize,
     pub columns: Vec<FactorColumn>,
-    /// Every sample, in factor units: `values[i * columns.len() + c]`.
-    pub values: Vec<f64>,
     pub n_samples: usize,
-    /// The hypercube behind the design (unit cube), for quality and Sobol.
-    pub unit: Option<Design>,
+    /// The hypercube behind the design (unit cube): its points are computed
+    /// when a sample needs them (a plain hypercube) or stored (an optimised
+    /// or Saltelli design), so a study never holds its samples' values.
+    pub unit: Option<Points>,
+    /// The full-factorial grid's levels, one list per level factor.
+    pub grid: Option<Vec<Vec<f64>>>,
+    /// The width composition and its first hypercube column.
+    pub composition: Option<(WidthComposition, usize)>,
+    /// The crossed levels (empty unless crossed).
+    pub cross_levels: Vec<f64>,
     pub quality: Option<Quality>,
     /// Saltelli base points and hypercube columns, when the design is one.
     pub saltelli: Option<(usize, usize)>,
@@ -804,27 +810,29 @@ impl Study {
         let mut unit = None;
         let mut quality = None;
         let mut salt = None;
-        let mut grid_design = None;
+        let mut grid_levels = None;
         match file.design {
             DesignKind::Lhs | DesignKind::SpaceFilling if hyper > 0 => {
                 let d = if file.design == DesignKind::Lhs {
-                    latin_hypercube(samples, hyper, file.seed)?
+                    Points::Computed(LatinHypercube::new(samples, hyper, file.seed)?)
                 } else {
-                    space_filling_lhs(
-                        samples,
-                        hyper,
-                        file.seed,
-                        &file.ese.clone().unwrap_or_default(),
+                    Points::Stored(
+                        space_filling_lhs(
+                            samples,
+                            hyper,
+                            file.seed,
+                            &file.ese.clone().unwrap_or_default(),
+                        )
+                        .map_err(|e| invalid(path, "samples", samples, e.to_string()))?,
                     )
-                    .map_err(|e| invalid(path, "samples", samples, e.to_string()))?
                 };
-                quality = Some(d.quality());
+                quality = Some(quality_of(&d));
                 unit = Some(d);
             }
             DesignKind::Saltelli => {
                 let s = saltelli(samples, hyper, file.seed, SaltelliBase::LatinHypercube)?;
                 salt = Some((samples, hyper));
-                unit = Some(s.points);
+                unit = Some(Points::Stored(s.points));
             }
             DesignKind::FullFactorial => {
                 if grid.is_empty() {
@@ -835,13 +843,24 @@ impl Study {
                         "at least one factor with levels",
                     ));
                 }
-                grid_design = Some(full_factorial(&grid)?);
+                // Checks the levels and the grid's size.
+                let g = full_factorial(std::slice::from_ref(&grid[0]))?;
+                let mut n: usize = g.n;
+                for l in &grid[1..] {
+                    full_factorial(std::slice::from_ref(l))?;
+                    n = n
+                        .checked_mul(l.len())
+                        .ok_or(crate::StudyError::TooManyRows {
+                            what: "full-factorial grid",
+                        })?;
+                }
+                grid_levels = Some((grid, n));
             }
             _ => {}
         }
-        let layouts = match (&unit, &grid_design) {
-            (Some(u), _) => u.n,
-            (None, Some(g)) => g.n,
+        let layouts = match (&unit, &grid_levels) {
+            (Some(u), _) => u.n(),
+            (None, Some((_, n))) => *n,
             (None, None) => 1,
         };
         let cross_levels: Vec<f64> = file
@@ -850,38 +869,12 @@ impl Study {
             .map(|c| c.levels.clone())
             .unwrap_or_default();
         let per = cross_levels.len().max(1);
-        let n_samples = layouts * per;
-        let nc = columns.len();
-        let mut values = vec![0.0; n_samples * nc];
-        let mut w = vec![0.0; composition.as_ref().map_or(0, |c| c.1.len())];
-        for l in 0..layouts {
-            if let Some((comp, _, first)) = &composition {
-                let u = unit.as_ref().expect("widths need a hypercube").row(l);
-                comp.widths_into(&u[*first..*first + comp.columns()], &mut w);
-            }
-            // `s` indexes the crossed levels and the output row alike.
-            #[allow(clippy::needless_range_loop)]
-            for s in 0..per {
-                let i = l * per + s;
-                for (c, f) in columns.iter().enumerate() {
-                    values[i * nc + c] = match f.role {
-                        ColumnRole::Range { col, lo, hi, log } => {
-                            let u = unit.as_ref().expect("ranges need a hypercube").get(l, col);
-                            if log {
-                                lo * (hi / lo).powf(u)
-                            } else {
-                                lo + u * (hi - lo)
-                            }
-                        }
-                        ColumnRole::Level { col } => {
-                            grid_design.as_ref().expect("grid").get(l, col)
-                        }
-                        ColumnRole::Width { index } => w[index],
-                        ColumnRole::Cross => cross_levels[s],
-                    };
-                }
-            }
-        }
+        let n_samples = layouts
+            .checked_mul(per)
+            .ok_or(crate::StudyError::TooManyRows {
+                what: "crossed design",
+            })?;
+        let composition = composition.map(|(comp, _, first)| (comp, first));
         let tree_text = toml::to_string(&tree).unwrap_or_default();
         let hash = hash_of(&[text.as_bytes(), tree_text.as_bytes()]);
         Ok(Study {
@@ -892,9 +885,11 @@ impl Study {
             origins,
             b_zones,
             columns,
-            values,
             n_samples,
             unit,
+            grid: grid_levels.map(|g| g.0),
+            composition,
+            cross_levels,
             quality,
             saltelli: salt,
             unit_names,
@@ -904,17 +899,59 @@ impl Study {
         })
     }
 
-    /// The values of sample `i`, one per [`Study::columns`].
-    pub fn row(&self, i: usize) -> &[f64] {
-        let nc = self.columns.len();
-        &self.values[i * nc..(i + 1) * nc]
+    /// The values of sample `i`, one per [`Study::columns`] ([`Study::row_into`]).
+    pub fn row(&self, i: usize) -> Vec<f64> {
+        let mut v = Vec::new();
+        self.row_into(i, &mut v);
+        v
+    }
+
+    /// The values of sample `i` into `out` (cleared first), one per
+    /// [`Study::columns`], computed from the design: the hypercube's point
+    /// mapped onto the ranges and the width composition, the grid's levels,
+    /// the crossed level. Panics if `i >= n_samples`.
+    pub fn row_into(&self, i: usize, out: &mut Vec<f64>) {
+        assert!(
+            i < self.n_samples,
+            "sample {i} out of 0..{}",
+            self.n_samples
+        );
+        let per = self.cross_levels.len().max(1);
+        let (l, s) = (i / per, i % per);
+        let mut u = vec![0.0; self.unit.as_ref().map_or(0, |p| p.d())];
+        if let Some(p) = &self.unit {
+            p.point_into(l, &mut u);
+        }
+        let mut w = Vec::new();
+        if let Some((comp, first)) = &self.composition {
+            w.resize(comp.len(), 0.0);
+            comp.widths_into(&u[*first..*first + comp.columns()], &mut w);
+        }
+        out.clear();
+        out.extend(self.columns.iter().map(|f| match f.role {
+            ColumnRole::Range { col, lo, hi, log } => {
+                if log {
+                    lo * (hi / lo).powf(u[col])
+                } else {
+                    lo + u[col] * (hi - lo)
+                }
+            }
+            ColumnRole::Level { col } => {
+                let g = self.grid.as_ref().expect("levels need a grid");
+                // Mixed radix, the last level factor fastest.
+                let inner: usize = g[col + 1..].iter().map(Vec::len).product();
+                g[col][(l / inner) % g[col].len()]
+            }
+            ColumnRole::Width { index } => w[index],
+            ColumnRole::Cross => self.cross_levels[s],
+        }));
     }
 
     /// The scenario tree of sample `i` (the base plus its factor values).
     pub fn sample_tree(&self, i: usize) -> Result<(Table, Origins), String> {
         let mut t = self.tree.clone();
         let mut o = self.origins.clone();
-        for (f, &v) in self.columns.iter().zip(self.row(i)) {
+        for (f, &v) in self.columns.iter().zip(&self.row(i)) {
             apply_set(&mut t, &mut o, &set_arg(&f.key, v)).map_err(|e| e.to_string())?;
         }
         Ok((t, o))
@@ -976,6 +1013,47 @@ impl Study {
     /// layout are consecutive samples).
     pub fn layout_id(&self, i: usize) -> u64 {
         (i / self.per_layout().max(1)) as u64
+    }
+}
+
+/// The hypercube points of a study's design.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Points {
+    /// A plain Latin hypercube, each point computed when it is needed.
+    Computed(LatinHypercube),
+    /// Stored points (an optimised hypercube, whose size the optimiser
+    /// bounds, or a Saltelli design).
+    Stored(Design),
+}
+
+impl Points {
+    /// Coordinate `j` of point `i`.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        match self {
+            Points::Computed(h) => h.get(i, j),
+            Points::Stored(d) => d.get(i, j),
+        }
+    }
+}
+
+impl PointSource for Points {
+    fn n(&self) -> usize {
+        match self {
+            Points::Computed(h) => h.n(),
+            Points::Stored(d) => d.n,
+        }
+    }
+    fn d(&self) -> usize {
+        match self {
+            Points::Computed(h) => h.d(),
+            Points::Stored(d) => d.d,
+        }
+    }
+    fn point_into(&self, i: usize, out: &mut [f64]) {
+        match self {
+            Points::Computed(h) => h.point_into(i, out),
+            Points::Stored(d) => d.point_into(i, out),
+        }
     }
 }
 

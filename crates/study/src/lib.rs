@@ -70,25 +70,27 @@ mod rng;
 mod runner;
 mod sensitivity;
 mod simplex;
+mod stream;
 
 pub use analysis::{
-    AnalysisRuns, Ranked, SensRow, analysis_columns, analysis_outputs, rank, ranking_table,
-    sensitivity_table, write_outputs,
+    AnalysisRuns, AnalysisTap, Ranked, Ranking, RunRow, RunsReader, SensRow, analysis_columns,
+    analysis_outputs, rank, ranking_table, sensitivity, sensitivity_table, write_outputs,
 };
 pub use error::RunError;
 pub use file::{
     Bound, ColumnRole, ConstraintsSpec, CostSpec, CostTerm, CrossSpec, DesignKind, FactorColumn,
-    FactorSpec, ObjectiveSpec, RankBy, Scale, SensitivitySpec, Study, StudyFile, WidthsSpec,
-    set_arg,
+    FactorSpec, ObjectiveSpec, Points, RankBy, Scale, SensitivitySpec, Study, StudyFile,
+    WidthsSpec, set_arg,
 };
 pub use runner::{Progress, RunConfig, RunReport, design_table, merge, run, run_sample};
 
 pub use design::{
-    Design, SaltelliBase, SaltelliDesign, full_factorial, latin_hypercube, random_design, saltelli,
+    Design, LatinHypercube, PointSource, SaltelliBase, SaltelliDesign, full_factorial,
+    latin_hypercube, random_design, saltelli,
 };
 pub use error::StudyError;
 pub use ese::{EseOptions, MAX_OPTIMISED_POINTS, space_filling_lhs};
-pub use quality::Quality;
+pub use quality::{Quality, quality_of};
 pub use sensitivity::{
     Bootstrap, CorrelationReport, Estimate, FactorCorrelation, SobolIndex, SobolReport,
     correlation_sensitivity, sobol_indices,

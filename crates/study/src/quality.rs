@@ -4,6 +4,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::Design;
+use crate::design::PointSource;
 
 /// How well a design in `[0, 1)^d` fills its cube. All three are
 /// dimensionless (the cube has unit side).
@@ -41,67 +42,122 @@ pub(crate) fn cd2_from_sums(n: usize, d: usize, point_sum: f64, pair_sum: f64) -
     (13.0f64 / 12.0).powi(d as i32) - 2.0 / nf * point_sum + pair_sum / (nf * nf)
 }
 
+/// Points per block of the quality computation: blocks of points are
+/// computed (or copied) once per pair of blocks, so memory holds two blocks
+/// whatever the number of points.
+const QUALITY_BLOCK: usize = 2048;
+
 impl Design {
-    /// The design's [`Quality`]. Costs `O(n^2 d)` (parallel over points; the
-    /// result does not depend on the number of threads).
-    ///
-    /// Meant for designs in the unit cube; on other designs the distance is
-    /// still Euclidean but the discrepancy is meaningless.
+    /// The design's [`Quality`] ([`quality_of`]).
     pub fn quality(&self) -> Quality {
-        let (n, d) = (self.n, self.d);
-        // Per point i: (min squared distance to j > i, K_ii + 2 sum_{j>i} K_ij, h_i).
-        let per_row: Vec<(f64, f64, f64)> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let xi = self.row(i);
-                let mut min_d2 = f64::INFINITY;
-                let mut ksum = 0.0;
-                for j in i + 1..n {
-                    let xj = self.row(j);
-                    let mut d2 = 0.0;
-                    let mut k = 1.0;
-                    for (&a, &b) in xi.iter().zip(xj) {
-                        d2 += (a - b) * (a - b);
-                        k *= cd_pair_factor(a, b);
-                    }
-                    min_d2 = min_d2.min(d2);
-                    ksum += k;
-                }
-                let kii: f64 = xi.iter().map(|&a| cd_pair_factor(a, a)).product();
-                let hi: f64 = xi.iter().map(|&a| cd_point_factor(a)).product();
-                (min_d2, kii + 2.0 * ksum, hi)
-            })
-            .collect();
-        let min_d2 = per_row.iter().fold(f64::INFINITY, |m, r| m.min(r.0));
-        let pair_sum: f64 = per_row.iter().map(|r| r.1).sum();
-        let point_sum: f64 = per_row.iter().map(|r| r.2).sum();
-        Quality {
-            min_distance: min_d2.sqrt(),
-            cd2: cd2_from_sums(n, d, point_sum, pair_sum),
-            max_abs_correlation: max_abs_correlation(self),
-        }
+        quality_of(self)
     }
 }
 
-fn max_abs_correlation(x: &Design) -> f64 {
-    let (n, d) = (x.n, x.d);
-    let nf = n as f64;
-    // Centred, unit-norm columns.
-    let cols: Vec<Option<Vec<f64>>> = (0..d)
-        .map(|j| {
-            let c = x.column(j);
-            let mean = c.iter().sum::<f64>() / nf;
-            let centred: Vec<f64> = c.iter().map(|v| v - mean).collect();
-            let norm = centred.iter().map(|v| v * v).sum::<f64>().sqrt();
-            (norm > 0.0).then(|| centred.iter().map(|v| v / norm).collect())
+fn block(src: &dyn PointSource, b: usize) -> Vec<f64> {
+    let (n, d) = (src.n(), src.d());
+    let lo = b * QUALITY_BLOCK;
+    let hi = (lo + QUALITY_BLOCK).min(n);
+    let mut x = vec![0.0; (hi - lo) * d];
+    for (k, row) in x.chunks_exact_mut(d).enumerate() {
+        src.point_into(lo + k, row);
+    }
+    x
+}
+
+/// The [`Quality`] of the points of `src`. Costs `O(n^2 d)` (parallel over
+/// blocks of points; the result does not depend on the number of threads)
+/// in memory that does not grow with `n`.
+///
+/// Meant for designs in the unit cube; on other designs the distance is
+/// still Euclidean but the discrepancy is meaningless.
+pub fn quality_of(src: &dyn PointSource) -> Quality {
+    let (n, d) = (src.n(), src.d());
+    let blocks = n.div_ceil(QUALITY_BLOCK);
+    // Per block I: (min squared distance of its points to later ones,
+    // sum over its points of K_ii + 2 sum_{j>i} K_ij, sum of h_i); the
+    // sums run over points in order, so the result is the same on any
+    // number of threads.
+    let per_block: Vec<(f64, f64, f64)> = (0..blocks)
+        .into_par_iter()
+        .map(|bi| {
+            let xi = block(src, bi);
+            let rows_i: Vec<&[f64]> = xi.chunks_exact(d).collect();
+            let mut min_d2 = vec![f64::INFINITY; rows_i.len()];
+            let mut ksum = vec![0.0; rows_i.len()];
+            let pair = |a: &[f64], b: &[f64]| {
+                let mut d2 = 0.0;
+                let mut k = 1.0;
+                for (&u, &v) in a.iter().zip(b) {
+                    d2 += (u - v) * (u - v);
+                    k *= cd_pair_factor(u, v);
+                }
+                (d2, k)
+            };
+            for (p, a) in rows_i.iter().enumerate() {
+                for b in &rows_i[p + 1..] {
+                    let (d2, k) = pair(a, b);
+                    min_d2[p] = min_d2[p].min(d2);
+                    ksum[p] += k;
+                }
+            }
+            for bj in bi + 1..blocks {
+                let xj = block(src, bj);
+                for (p, a) in rows_i.iter().enumerate() {
+                    for b in xj.chunks_exact(d) {
+                        let (d2, k) = pair(a, b);
+                        min_d2[p] = min_d2[p].min(d2);
+                        ksum[p] += k;
+                    }
+                }
+            }
+            let mut out = (f64::INFINITY, 0.0, 0.0);
+            for (p, a) in rows_i.iter().enumerate() {
+                let kii: f64 = a.iter().map(|&u| cd_pair_factor(u, u)).product();
+                let hi: f64 = a.iter().map(|&u| cd_point_factor(u)).product();
+                out.0 = out.0.min(min_d2[p]);
+                out.1 += kii + 2.0 * ksum[p];
+                out.2 += hi;
+            }
+            out
         })
         .collect();
+    let min_d2 = per_block.iter().fold(f64::INFINITY, |m, r| m.min(r.0));
+    let pair_sum: f64 = per_block.iter().map(|r| r.1).sum();
+    let point_sum: f64 = per_block.iter().map(|r| r.2).sum();
+    Quality {
+        min_distance: min_d2.sqrt(),
+        cd2: cd2_from_sums(n, d, point_sum, pair_sum),
+        max_abs_correlation: max_abs_correlation(src),
+    }
+}
+
+/// Two passes over the points: the means, then the centred co-moments.
+fn max_abs_correlation(src: &dyn PointSource) -> f64 {
+    let (n, d) = (src.n(), src.d());
+    let mut p = vec![0.0; d];
+    let mut mean = vec![0.0; d];
+    for i in 0..n {
+        src.point_into(i, &mut p);
+        mean.iter_mut().zip(&p).for_each(|(m, v)| *m += v);
+    }
+    mean.iter_mut().for_each(|m| *m /= n as f64);
+    let mut co = vec![0.0; d * d];
+    for i in 0..n {
+        src.point_into(i, &mut p);
+        p.iter_mut().zip(&mean).for_each(|(v, m)| *v -= m);
+        for a in 0..d {
+            for b in a..d {
+                co[a * d + b] += p[a] * p[b];
+            }
+        }
+    }
     let mut worst: f64 = 0.0;
     for a in 0..d {
         for b in a + 1..d {
-            if let (Some(ca), Some(cb)) = (&cols[a], &cols[b]) {
-                let r: f64 = ca.iter().zip(cb).map(|(u, v)| u * v).sum();
-                worst = worst.max(r.abs());
+            let den = (co[a * d + a] * co[b * d + b]).sqrt();
+            if den > 0.0 {
+                worst = worst.max((co[a * d + b] / den).abs());
             }
         }
     }

@@ -21,7 +21,9 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use broadside_core::{Metrics, RunOptions, simulate};
-use broadside_frames::study::{Frame, MetricColumns, Table, Values};
+use broadside_frames::study::{
+    ColumnSource, Kind, MERGE_GROUP_ROWS, MetricColumns, Table, Values, write_columns, write_merged,
+};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -56,7 +58,7 @@ pub struct RunConfig {
 }
 
 /// What a call to [`run`] did.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Debug, Serialize)]
 pub struct RunReport {
     /// Samples of the whole study.
     pub total: usize,
@@ -73,7 +75,8 @@ pub struct RunReport {
     pub throughput: f64,
     pub threads: usize,
     /// What the ranking and the sensitivity analysis read of the finished
-    /// runs (sorted by sample id); every column is in the runs file on disk.
+    /// runs (sorted by sample id), in scratch files of the output folder;
+    /// every column is in the runs file. `None` for a shard.
     #[serde(skip)]
     pub runs: Option<AnalysisRuns>,
 }
@@ -95,16 +98,22 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 
 /// `design.parquet` rows `ids`: `sample_id`, one column per factor, `layout_id`.
 pub fn design_table(study: &Study, ids: &[usize]) -> Table {
+    let nc = study.columns.len();
+    let mut cols: Vec<Vec<Option<f64>>> = vec![Vec::with_capacity(ids.len()); nc];
+    let mut row = Vec::with_capacity(nc);
+    for &i in ids {
+        study.row_into(i, &mut row);
+        cols.iter_mut()
+            .zip(&row)
+            .for_each(|(c, &v)| c.push(Some(v)));
+    }
     let mut t = Table::new();
     t.push(
         "sample_id",
         Values::U64(ids.iter().map(|&i| Some(i as u64)).collect()),
     );
-    for (c, f) in study.columns.iter().enumerate() {
-        t.push(
-            f.key.clone(),
-            Values::F64(ids.iter().map(|&i| Some(study.row(i)[c])).collect()),
-        );
+    for (f, c) in study.columns.iter().zip(cols) {
+        t.push(f.key.clone(), Values::F64(c));
     }
     t.push(
         "layout_id",
@@ -113,17 +122,64 @@ pub fn design_table(study: &Study, ids: &[usize]) -> Table {
     t
 }
 
-/// `design.parquet`: [`design_table`] of every sample, built as compact
-/// columns (the same bytes).
-fn write_design(study: &Study, path: &Path) -> Result<(), RunError> {
-    let n = study.n_samples;
-    let mut f = Frame::new();
-    f.u64("sample_id", (0..n as u64).collect());
-    for (c, col) in study.columns.iter().enumerate() {
-        f.f64(&col.key, (0..n).map(|i| study.row(i)[c]).collect());
+/// The columns of `design.parquet`, computed a row group at a time.
+struct DesignColumns(std::sync::Arc<Study>);
+
+impl ColumnSource for DesignColumns {
+    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> Result<Values, String> {
+        let study = &self.0;
+        let nc = study.columns.len();
+        let ids = rows.start as usize..rows.end as usize;
+        Ok(if c == 0 {
+            Values::U64(ids.map(|i| Some(i as u64)).collect())
+        } else if c <= nc {
+            let mut row = Vec::with_capacity(nc);
+            Values::F64(
+                ids.map(|i| {
+                    study.row_into(i, &mut row);
+                    Some(row[c - 1])
+                })
+                .collect(),
+            )
+        } else {
+            Values::U64(ids.map(|i| Some(study.layout_id(i))).collect())
+        })
     }
-    f.u64("layout_id", (0..n).map(|i| study.layout_id(i)).collect());
-    Ok(f.write_parquet(path)?)
+}
+
+/// `design.parquet`: [`design_table`] of every sample, written a column of
+/// a row group at a time (memory does not grow with the samples).
+fn write_design(study: &Study, path: &Path) -> Result<(), RunError> {
+    let mut schema = vec![("sample_id".to_string(), Kind::U64)];
+    for col in &study.columns {
+        schema.push((col.key.clone(), Kind::F64));
+    }
+    schema.push(("layout_id".to_string(), Kind::U64));
+    let source = DesignColumns(std::sync::Arc::new(study.clone()));
+    Ok(write_columns(
+        path,
+        &schema,
+        study.n_samples as u64,
+        MERGE_GROUP_ROWS,
+        std::sync::Arc::new(source),
+    )?)
+}
+
+/// Hands the memory the runs freed back to the system (glibc keeps it in
+/// per-thread arenas otherwise, where the merge on the main thread cannot
+/// reuse it, so the peak would carry the runs' fragmentation into the
+/// merge).
+fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn malloc_trim(pad: usize) -> i32;
+        }
+        // SAFETY: glibc's malloc_trim only returns free memory to the system.
+        unsafe {
+            malloc_trim(0);
+        }
+    }
 }
 
 /// One run of sample `i`: its metrics, or why it failed.
@@ -186,142 +242,41 @@ fn chunk_first_id(p: &Path) -> Option<u64> {
     p.file_stem()?.to_str()?.strip_prefix("part-")?.parse().ok()
 }
 
-/// Streams tables of rows sorted by sample id into one Parquet file, and
-/// keeps what the analysis reads of every row ([`AnalysisRuns`], a few
-/// values per row): besides those, memory holds one input table and one
-/// row group.
-struct SortedSink {
-    writer: broadside_frames::study::TableWriter,
-    kept: AnalysisRuns,
-    /// False once a row's id did not follow the previous one.
-    contiguous: bool,
-    template: Option<Table>,
-    last_id: Option<u64>,
-}
-
-impl SortedSink {
-    /// `kept` holds no rows yet; `expected_rows` are to come.
-    fn new(path: &Path, mut kept: AnalysisRuns, expected_rows: usize) -> Self {
-        kept.reserve(expected_rows);
-        SortedSink {
-            writer: broadside_frames::study::TableWriter::create(path),
-            kept,
-            contiguous: true,
-            template: None,
-            last_id: None,
-        }
-    }
-
-    /// Adds a table sorted by sample id; rows at or below the last id
-    /// written are dropped (a duplicate). Returns false (adding nothing)
-    /// when the table starts below the last id, i.e. the inputs interleave.
-    fn push(&mut self, t: Table) -> Result<bool, RunError> {
-        let ids = t.u64s("sample_id").unwrap_or_default();
-        if let (Some(last), Some(&first)) = (self.last_id, ids.first())
-            && first < last
-        {
-            return Ok(false);
-        }
-        let rows: Vec<usize> = (0..ids.len())
-            .filter(|&i| self.last_id.is_none_or(|l| ids[i] > l) && (i == 0 || ids[i] > ids[i - 1]))
-            .collect();
-        let t = if rows.len() == ids.len() {
-            t
-        } else {
-            t.take(&rows)
-        };
-        if self.template.is_none() {
-            self.template = Some(t.empty_like());
-        }
-        self.writer.write(&t)?;
-        if self.contiguous && !self.kept.append(&t) {
-            // A run is missing: `finish` counts the rows and refuses.
-            self.contiguous = false;
-        }
-        if let Some(&l) = ids.last() {
-            self.last_id = Some(self.last_id.map_or(l, |x| x.max(l)));
-        }
-        Ok(true)
-    }
-
-    /// Finishes the file; returns its row count and the kept columns (none
-    /// unless the rows were consecutive samples from the first one expected).
-    fn finish(self, empty: &Table) -> Result<(usize, Option<AnalysisRuns>), RunError> {
-        let template = self.template.unwrap_or_else(|| empty.clone());
-        let n = self.writer.finish(&template)?;
-        Ok((n, self.contiguous.then_some(self.kept)))
-    }
-}
-
-/// The rows sorted by sample id, duplicates dropped.
-fn sorted_unique(t: &Table) -> Table {
-    let Some(ids) = t.u64s("sample_id") else {
-        return t.clone();
-    };
-    let mut idx: Vec<usize> = (0..ids.len()).collect();
-    idx.sort_by_key(|&i| (ids[i], i));
-    idx.dedup_by_key(|i| ids[*i]);
-    t.take(&idx)
-}
-
-/// Writes the rows of `files` (each sorted by sample id) to `path` in
-/// sample order, one file in memory at a time when their id ranges follow
-/// each other (the runner's chunks and a study's shards do); otherwise
-/// (files from runs with different block layouts) by a sort in memory.
-/// The rows must be samples `range`: returns what the analysis reads of
-/// them, or (the file removed) why not.
+/// Writes the rows of `files` (Parquet tables of runs, each id once or
+/// more) to `path` in sample order, each sample once, without holding more
+/// than a column of a row group in memory ([`write_merged`]). The rows must
+/// be exactly samples `range`. With `analysis` (the folder for its scratch
+/// files), returns what the analysis reads of them, taken on the way.
 fn write_sorted(
     files: &[PathBuf],
     path: &Path,
     study: &Study,
     range: std::ops::Range<usize>,
     (dir, what): (&Path, &str),
-) -> Result<AnalysisRuns, RunError> {
+    analysis: Option<&Path>,
+) -> Result<Option<AnalysisRuns>, RunError> {
     let empty = runs_table(study, Vec::new())?;
-    let kept = AnalysisRuns::new(study, range.start);
-    let (rows, runs) = sink_sorted(files, path, kept, &empty, range.len())?;
-    match runs {
-        Some(runs) if rows == range.len() && runs.len() == rows => Ok(runs),
-        _ => {
-            let _ = std::fs::remove_file(path);
-            Err(RunError::Refused {
+    let ids = range.start as u64..range.end as u64;
+    let tap = match analysis {
+        Some(d) => Some(AnalysisRuns::tap(study, d, range.start).map_err(io(d))?),
+        None => None,
+    };
+    let as_tap = tap
+        .clone()
+        .map(|t| t as std::sync::Arc<dyn broadside_frames::study::ColumnTap>);
+    match write_merged(files, path, ids, &empty, MERGE_GROUP_ROWS, as_tap)? {
+        Ok(_) => match tap {
+            Some(t) => Ok(Some(t.finish().map_err(|message| RunError::Refused {
                 dir: dir.to_path_buf(),
-                message: if rows == range.len() {
-                    format!(
-                        "the {what} hold runs other than samples {}..{}",
-                        range.start, range.end
-                    )
-                } else {
-                    format!("the {what} hold {rows} runs, expected {}", range.len())
-                },
-            })
-        }
+                message,
+            })?)),
+            None => Ok(None),
+        },
+        Err(message) => Err(RunError::Refused {
+            dir: dir.to_path_buf(),
+            message: format!("the {what}: {message}"),
+        }),
     }
-}
-
-/// [`write_sorted`] before its checks: the rows written, and `kept` (empty)
-/// with those rows appended if their ids follow on from its `first_id`.
-fn sink_sorted(
-    files: &[PathBuf],
-    path: &Path,
-    kept: AnalysisRuns,
-    empty: &Table,
-    expected_rows: usize,
-) -> Result<(usize, Option<AnalysisRuns>), RunError> {
-    let mut sink = SortedSink::new(path, kept.clone(), expected_rows);
-    for f in files {
-        if !sink.push(Table::read_parquet(f)?)? {
-            drop(sink);
-            let mut all = Table::new();
-            for f in files {
-                all.append(&Table::read_parquet(f)?)?;
-            }
-            let mut sink = SortedSink::new(path, kept, expected_rows);
-            sink.push(sorted_unique(&all))?;
-            return sink.finish(empty);
-        }
-    }
-    sink.finish(empty)
 }
 
 fn check_manifest(
@@ -442,38 +397,35 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         && f.exists()
     {
         report.skipped = range.len();
-        let mut runs = AnalysisRuns::new(study, range.start);
-        let t = Table::read_parquet_columns(f, &crate::analysis_columns(study))?;
-        if !runs.append(&t) {
-            return Err(RunError::Refused {
-                dir: out.clone(),
-                message: format!(
-                    "{} does not hold the runs {}..{} in order",
-                    f.display(),
-                    range.start,
-                    range.end
-                ),
-            });
-        }
-        report.runs = Some(runs);
         report.wall_s = t0.elapsed().as_secs_f64();
         return Ok(report);
     }
     std::fs::create_dir_all(&chunk_dir).map_err(io(&chunk_dir))?;
     let files = chunk_files(&chunk_dir)?;
-    let done: BTreeSet<u64> = {
-        let mut s = BTreeSet::new();
-        for f in &files {
-            let t = Table::read_parquet_columns(f, &["sample_id".to_string()])?;
-            s.extend(t.u64s("sample_id").unwrap_or_default());
+    // Finished samples, a bit each (the chunk files hold their ids).
+    let mut done = vec![0u64; range.len().div_ceil(64)];
+    let mut n_done = 0;
+    for f in &files {
+        let t = Table::read_parquet_columns(f, &["sample_id".to_string()])?;
+        for id in t.u64s("sample_id").unwrap_or_default() {
+            let Some(k) = (id as usize)
+                .checked_sub(range.start)
+                .filter(|&k| k < range.len())
+            else {
+                continue;
+            };
+            if done[k / 64] & (1 << (k % 64)) == 0 {
+                done[k / 64] |= 1 << (k % 64);
+                n_done += 1;
+            }
         }
-        s
+    }
+    let is_done = |i: usize| {
+        let k = i - range.start;
+        done[k / 64] & (1 << (k % 64)) != 0
     };
-    let pending: Vec<usize> = range
-        .clone()
-        .filter(|&i| !done.contains(&(i as u64)))
-        .collect();
-    report.skipped = range.len() - pending.len();
+    let n_pending = range.len() - n_done;
+    report.skipped = n_done;
     let chunk = cfg.chunk_size.unwrap_or_else(|| study.chunk_size()).max(1);
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -483,12 +435,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
             dir: out.clone(),
             message: format!("cannot start {threads} threads: {e}"),
         })?;
-    let mut progress = Reporter::new(
-        cfg.progress,
-        pending.len(),
-        report.skipped,
-        &study.file.name,
-    );
+    let mut progress = Reporter::new(cfg.progress, n_pending, report.skipped, &study.file.name);
     let (tx, rx) = mpsc::channel::<(usize, Result<Metrics, String>)>();
     let delay = cfg.delay_ms;
     let mut first_error: Option<RunError> = None;
@@ -500,14 +447,32 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     // loses at most one block (the chunk is written atomically). The last
     // runs of a block wait for its slowest, a fraction of a run per thread
     // per block.
-    let blocks: Vec<&[usize]> = pending.chunks(chunk).collect();
+    // Each block as the ids it scans (its pending ones are the block), its
+    // first pending id and their number: a few words a block.
+    let mut blocks: Vec<(std::ops::Range<usize>, usize, usize)> = Vec::new();
+    let mut open: Option<(usize, usize, usize)> = None;
+    for i in range.clone() {
+        if is_done(i) {
+            continue;
+        }
+        let b = open.get_or_insert((i, i, 0));
+        b.2 += 1;
+        if b.2 == chunk {
+            blocks.push((b.0..i + 1, b.1, b.2));
+            open = None;
+        }
+    }
+    if let Some(b) = open {
+        blocks.push((b.0..range.end, b.1, b.2));
+    }
     std::thread::scope(|s| {
         let blocks = &blocks;
+        let is_done = &is_done;
         s.spawn(move || {
             pool.install(|| {
-                for block in blocks {
-                    block
-                        .par_iter()
+                for (scan, _, _) in blocks {
+                    let ids: Vec<usize> = scan.clone().filter(|&i| !is_done(i)).collect();
+                    ids.par_iter()
                         .with_max_len(1)
                         .for_each_with(tx.clone(), |tx, &i| {
                             if delay > 0 {
@@ -530,8 +495,8 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
                 continue;
             }
             buffer.push((i, r));
-            if buffer.len() == blocks[block].len() {
-                let first = blocks[block][0];
+            if buffer.len() == blocks[block].2 {
+                let first = blocks[block].1;
                 block += 1;
                 let path = chunk_dir.join(format!("part-{first:010}.parquet"));
                 if let Err(e) = runs_table(study, std::mem::take(&mut buffer))
@@ -543,6 +508,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         }
     });
     let run_secs = t_run.elapsed().as_secs_f64();
+    release_free_memory();
     progress.finish();
     if let Some(e) = first_error {
         return Err(e);
@@ -550,8 +516,15 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     let mut files = chunk_files(&chunk_dir)?;
     files.sort_by_key(|p| chunk_first_id(p));
     let target = shard_file.unwrap_or_else(|| out.join("runs.parquet"));
-    let runs = write_sorted(&files, &target, study, range, (&chunk_dir, "chunks"))?;
-    report.runs = Some(runs);
+    let analysis = cfg.shard.is_none().then_some(out.as_path());
+    report.runs = write_sorted(
+        &files,
+        &target,
+        study,
+        range,
+        (&chunk_dir, "chunks"),
+        analysis,
+    )?;
     report.wall_s = t0.elapsed().as_secs_f64();
     report.throughput = if run_secs > 0.0 {
         report.ran as f64 / run_secs
@@ -652,7 +625,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Study, AnalysisRuns), RunE
         &study,
         0..study.n_samples,
         (first, "shards"),
-    )?;
+        Some(out),
+    )?
+    .expect("taken with a folder");
     if out != first.as_path() {
         std::fs::copy(&mpath, out.join("manifest.json")).map_err(io(out))?;
     }
@@ -733,72 +708,5 @@ impl Reporter {
         if let Some(b) = &self.bar {
             b.finish_with_message(format!("{} failed", self.failed));
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn rows(ids: &[u64]) -> Table {
-        let mut t = Table::new();
-        t.push(
-            "sample_id",
-            Values::U64(ids.iter().map(|&i| Some(i)).collect()),
-        );
-        t.push(
-            "x_m",
-            Values::F64(ids.iter().map(|&i| Some(i as f64 / 8.0)).collect()),
-        );
-        t.push(
-            "extra",
-            Values::Str(ids.iter().map(|i| format!("r{i}")).collect()),
-        );
-        t
-    }
-
-    #[test]
-    fn chunks_stream_in_order_and_interleaved_ones_are_sorted() {
-        let dir =
-            std::env::temp_dir().join(format!("broadside-runner-sink-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = |name: &str, ids: &[u64]| {
-            let p = dir.join(name);
-            rows(ids).write_parquet(&p).unwrap();
-            p
-        };
-        let kept = AnalysisRuns::with_outputs(vec!["x_m".to_string()], 0);
-        let empty = rows(&[]);
-        let x_m: Vec<f64> = (0..9).map(|i| i as f64 / 8.0).collect();
-        let all: Vec<u64> = (0..9).collect();
-        // Consecutive ranges (the runner's blocks), one with a duplicate row.
-        let ordered = [
-            file("a.parquet", &[0, 1, 2]),
-            file("b.parquet", &[2, 3, 4, 5]),
-            file("c.parquet", &[6, 7, 8]),
-        ];
-        let out = dir.join("ordered.parquet");
-        let (n, got) = sink_sorted(&ordered, &out, kept.clone(), &empty, 9).unwrap();
-        assert_eq!(n, 9);
-        assert_eq!(Table::read_parquet(&out).unwrap(), rows(&all));
-        let got = got.expect("consecutive ids");
-        assert_eq!(got.values, vec![x_m.clone()]);
-        assert_eq!(got.ok, vec![false; 9], "no status column: not ok");
-        // Interleaved ranges (chunks of another block layout): sorted in memory.
-        let interleaved = [
-            file("d.parquet", &[0, 4, 8]),
-            file("e.parquet", &[1, 2, 3]),
-            file("f.parquet", &[5, 6, 7, 8]),
-        ];
-        let out2 = dir.join("interleaved.parquet");
-        let (n, got) = sink_sorted(&interleaved, &out2, kept.clone(), &empty, 9).unwrap();
-        assert_eq!(n, 9);
-        assert_eq!(Table::read_parquet(&out2).unwrap(), rows(&all));
-        assert_eq!(got.expect("consecutive ids").values, vec![x_m]);
-        // A missing id: the rows are written, but nothing is kept.
-        let gap = [file("g.parquet", &[0, 1, 2]), file("h.parquet", &[4, 5])];
-        let (n, got) = sink_sorted(&gap, &dir.join("gap.parquet"), kept, &empty, 5).unwrap();
-        assert_eq!((n, got), (5, None));
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

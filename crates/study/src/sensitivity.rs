@@ -177,8 +177,13 @@ pub struct CorrelationReport {
 
 /// PRCC and SRC of output `y` (one value per row of `x`, NaN for a failed
 /// run) with respect to each factor of `x` (factor values in any units), with
-/// bootstrap intervals (rows resampled with replacement, ranks recomputed in
-/// each resample).
+/// bootstrap intervals: the Poisson bootstrap (Hanley & MacGibbon 2006;
+/// Chamandy et al. 2012), in which each replicate weighs the rows by
+/// independent Poisson(1) counts, the streaming form of resampling them with
+/// replacement, and fits the weighted correlation matrices of the values
+/// and of the full sample's ranks. The study's analysis runs the same
+/// estimator over rows read from scratch files, in memory that does not
+/// grow with the rows.
 ///
 /// Failed runs: a row is used only if its output and all its factor values
 /// are finite (rowwise deletion); [`CorrelationReport::samples_dropped`]
@@ -219,65 +224,215 @@ pub fn correlation_sensitivity(
 /// column: `cols` holds the `d` factor columns, then the output, all finite
 /// and of one length; `n` is the number of rows before the unusable ones
 /// were dropped.
-///
-/// Memory: besides `cols`, a rank column per column while the point
-/// estimate is taken, then per bootstrap worker the resample's row indices
-/// and its ranks (4 bytes each per row and column): no copy of a resample's
-/// values.
 pub(crate) fn correlation_sensitivity_columns(
     cols: Vec<Vec<f64>>,
     n: usize,
     bootstrap: &Bootstrap,
 ) -> Result<CorrelationReport, StudyError> {
-    bootstrap.validate()?;
-    let d = cols.len() - 1;
+    let all: Vec<u32> = (0..cols[0].len() as u32).collect();
+    let ranked: Vec<Vec<u32>> = cols.iter().map(|c| ranks2(c, &all)).collect();
+    drop(all);
     let used = cols[0].len();
+    let m = cols.len();
+    let data = move |r: usize, values: &mut [f64], ranks: &mut [f64]| -> Result<(), StudyError> {
+        for (j, c) in cols.iter().enumerate() {
+            values[j] = c[r];
+            ranks[j] = half(ranked[j][r]);
+        }
+        Ok(())
+    };
+    correlation_streamed(m, used, n, &data, bootstrap)
+}
+
+/// Rows per block of [`correlation_streamed`]'s bootstrap pass.
+const CORRELATION_BLOCK: usize = 1024;
+
+/// One pass's sums for a weighted correlation matrix of `m` columns: the
+/// total weight, the weighted sums and the weighted cross-products (upper
+/// triangle, row-major), of values centred on fixed shifts.
+#[derive(Clone, Debug)]
+struct Moments {
+    m: usize,
+    w: f64,
+    sum: Vec<f64>,
+    cross: Vec<f64>,
+}
+
+impl Moments {
+    fn new(m: usize) -> Self {
+        Moments {
+            m,
+            w: 0.0,
+            sum: vec![0.0; m],
+            cross: vec![0.0; m * (m + 1) / 2],
+        }
+    }
+
+    fn add(&mut self, w: f64, z: &[f64]) {
+        self.w += w;
+        let mut k = 0;
+        for a in 0..self.m {
+            let wa = w * z[a];
+            self.sum[a] += wa;
+            for &zb in &z[a..self.m] {
+                self.cross[k] += wa * zb;
+                k += 1;
+            }
+        }
+    }
+
+    /// The correlation matrix (`m x m`, row-major); an error names a
+    /// column without spread.
+    fn correlation(&self) -> Result<Vec<f64>, StudyError> {
+        let m = self.m;
+        let mut cov = vec![0.0; m * m];
+        let mut k = 0;
+        for a in 0..m {
+            for b in a..m {
+                let c = self.cross[k] - self.sum[a] * self.sum[b] / self.w;
+                cov[a * m + b] = c;
+                cov[b * m + a] = c;
+                k += 1;
+            }
+        }
+        let sd: Vec<f64> = (0..m).map(|a| cov[a * m + a].max(0.0).sqrt()).collect();
+        for (j, &s) in sd.iter().enumerate() {
+            if s.is_nan() || s <= 0.0 {
+                return Err(if j + 1 < m {
+                    StudyError::ConstantFactor { factor: j }
+                } else {
+                    StudyError::ConstantOutput
+                });
+            }
+        }
+        for a in 0..m {
+            for b in 0..m {
+                cov[a * m + b] = if a == b {
+                    1.0
+                } else {
+                    cov[a * m + b] / (sd[a] * sd[b])
+                };
+            }
+        }
+        Ok(cov)
+    }
+}
+
+/// A Poisson(1) count from a uniform `u` in [0, 1) (inverse of the
+/// distribution function).
+fn poisson1(u: f64) -> u32 {
+    let mut k = 0;
+    let mut p = (-1.0f64).exp();
+    let mut cdf = p;
+    while u >= cdf && k < 30 {
+        k += 1;
+        p /= f64::from(k);
+        cdf += p;
+    }
+    k
+}
+
+/// Row `r` of a correlation analysis into `values` and `ranks` (`m` each).
+pub(crate) type RowSource<'a> =
+    dyn Fn(usize, &mut [f64], &mut [f64]) -> Result<(), StudyError> + Sync + 'a;
+
+/// PRCC and SRC of the last of `m = d + 1` columns on the others, from
+/// `used` usable rows that `row(r, values, ranks)` gives one at a time
+/// (the values, and their ranks among the usable rows), in passes over the
+/// rows in order: memory does not grow with the rows.
+///
+/// The bootstrap is the Poisson bootstrap (Hanley & MacGibbon 2006; Chamandy
+/// et al. 2012): replicate `b` weighs row `r` by an independent Poisson(1)
+/// count drawn from `(seed, b, r)`, the streaming equivalent of resampling
+/// the rows with replacement, and fits the weighted correlation matrices of
+/// the values and of the full-sample ranks. Each replicate sums its rows in
+/// order, so the intervals do not depend on the number of threads.
+pub(crate) fn correlation_streamed(
+    m: usize,
+    used: usize,
+    n: usize,
+    row: &RowSource<'_>,
+    bootstrap: &Bootstrap,
+) -> Result<CorrelationReport, StudyError> {
+    bootstrap.validate()?;
+    let d = m - 1;
     if used < d + 3 {
         return Err(StudyError::TooFewSamples {
             usable: used,
             needed: d + 3,
         });
     }
-    if u32::try_from(2 * used + 1).is_err() {
-        return Err(StudyError::ShapeMismatch {
-            what: "rows of a correlation analysis (at most 2^31 - 1)",
-            expected: (u32::MAX / 2) as usize,
-            found: used,
+    let (mut v, mut q) = (vec![0.0; m], vec![0.0; m]);
+    // Pass 1: the shifts (the first row) and whether a column is constant.
+    row(0, &mut v, &mut q)?;
+    let (v0, q0) = (v.clone(), q.clone());
+    let mut varies = vec![false; m];
+    for r in 1..used {
+        row(r, &mut v, &mut q)?;
+        varies
+            .iter_mut()
+            .zip(&v)
+            .zip(&v0)
+            .for_each(|((f, a), b)| *f |= a != b);
+    }
+    if let Some(j) = varies.iter().position(|f| !f) {
+        return Err(if j < d {
+            StudyError::ConstantFactor { factor: j }
+        } else {
+            StudyError::ConstantOutput
         });
     }
-    for (j, c) in cols.iter().enumerate() {
-        let first = c[0];
-        if c.iter().all(|&v| v == first) {
-            return Err(if j < d {
-                StudyError::ConstantFactor { factor: j }
-            } else {
-                StudyError::ConstantOutput
-            });
+    // Pass 2: the full sample's moments and every replicate's, a block of
+    // rows at a time (the replicates in parallel over each block).
+    let resamples = bootstrap.resamples;
+    let keys: Vec<u64> = (0..resamples)
+        .map(|b| Rng::stream(bootstrap.seed, b as u64).next_u64())
+        .collect();
+    let mut full = (Moments::new(m), Moments::new(m));
+    let mut reps = vec![(Moments::new(m), Moments::new(m)); resamples];
+    let mut block: Vec<f64> = Vec::with_capacity(2 * m * CORRELATION_BLOCK);
+    let mut start = 0;
+    while start < used {
+        let end = (start + CORRELATION_BLOCK).min(used);
+        block.clear();
+        for r in start..end {
+            row(r, &mut v, &mut q)?;
+            v.iter_mut().zip(&v0).for_each(|(a, b)| *a -= b);
+            q.iter_mut().zip(&q0).for_each(|(a, b)| *a -= b);
+            full.0.add(1.0, &v);
+            full.1.add(1.0, &q);
+            block.extend_from_slice(&v);
+            block.extend_from_slice(&q);
         }
+        reps.par_iter_mut()
+            .zip(keys.par_iter())
+            .for_each(|((vals, ranks), &key)| {
+                for (k, z) in block.chunks_exact(2 * m).enumerate() {
+                    let mut h = key ^ ((start + k) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                    let u =
+                        (crate::rng::splitmix64(&mut h) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+                    let w = poisson1(u);
+                    if w > 0 {
+                        vals.add(f64::from(w), &z[..m]);
+                        ranks.add(f64::from(w), &z[m..]);
+                    }
+                }
+            });
+        start = end;
     }
-    let all: Vec<u32> = (0..used as u32).collect();
-    let linear = regression_of(d + 1, used, |j, k| cols[j][k])?;
-    let rank = {
-        let ranked: Vec<Vec<u32>> = cols.iter().map(|c| ranks2(c, &all)).collect();
-        regression_of(d + 1, used, |j, k| half(ranked[j][k]))?
+    let linear = regression_from_corr(m, &full.0.correlation()?)?;
+    let rank = regression_from_corr(m, &full.1.correlation()?)?;
+    let fit = |mo: &Moments, partial: bool| -> Vec<f64> {
+        mo.correlation()
+            .and_then(|c| regression_from_corr(m, &c))
+            .map_or(
+                vec![f64::NAN; d],
+                |r| if partial { r.partial } else { r.src },
+            )
     };
-    drop(all);
-
-    let replicates: Vec<(Vec<f64>, Vec<f64>)> = (0..bootstrap.resamples)
-        .into_par_iter()
-        .map(|b| {
-            let mut rng = Rng::stream(bootstrap.seed, b as u64);
-            let pick: Vec<u32> = (0..used).map(|_| rng.below(used) as u32).collect();
-            // Resample position `k` is row `pick[k]`: the fits read the
-            // columns through `pick` rather than from a copy.
-            let src = regression_of(d + 1, used, |j, k| cols[j][pick[k] as usize])
-                .map_or(vec![f64::NAN; d], |r| r.src);
-            let ranked: Vec<Vec<u32>> = cols.iter().map(|c| ranks2(c, &pick)).collect();
-            drop(pick);
-            let prcc = regression_of(d + 1, used, |j, k| half(ranked[j][k]))
-                .map_or(vec![f64::NAN; d], |r| r.partial);
-            (prcc, src)
-        })
+    let replicates: Vec<(Vec<f64>, Vec<f64>)> = reps
+        .par_iter()
+        .map(|(vals, ranks)| (fit(ranks, true), fit(vals, false)))
         .collect();
     let factors = (0..d)
         .map(|j| FactorCorrelation {
@@ -311,49 +466,38 @@ fn regression(cols: &[Vec<f64>]) -> Result<Regression, StudyError> {
 }
 
 /// Least squares of the standardised last column on the standardised other
-/// columns, through the correlation matrix: `C_xx beta = c_xy`,
+/// columns (held as `at(j, k)`, column `j`, row `k`), through the correlation matrix: `C_xx beta = c_xy`,
 /// `R^2 = beta . c_xy`, and the partial correlation of factor `i` is
 /// `beta_i / sqrt(beta_i^2 + (1 - R^2) [C_xx^-1]_ii)` (the precision-matrix
 /// formula, written so that it stays finite as `R^2 -> 1`). There are `m`
 /// columns of `len` values, value `k` of column `j` being `at(j, k)`; every
 /// sum runs over `k` in order.
+#[cfg(test)]
 fn regression_of(
     m: usize,
     len: usize,
     at: impl Fn(usize, usize) -> f64,
 ) -> Result<Regression, StudyError> {
-    let d = m - 1;
-    let n = len as f64;
-    // Centred on the fly (no copy of the columns: the bootstrap runs this
-    // on every resample, and memory should not grow with it).
-    let means: Vec<f64> = (0..m)
-        .map(|j| (0..len).map(|k| at(j, k)).sum::<f64>() / n)
-        .collect();
-    let dot = |a: usize, b: usize| -> f64 {
-        let (ma, mb) = (means[a], means[b]);
-        (0..len).map(|k| (at(a, k) - ma) * (at(b, k) - mb)).sum()
-    };
-    let norms: Vec<f64> = (0..m).map(|j| dot(j, j).sqrt()).collect();
-    for (j, &s) in norms.iter().enumerate() {
-        if s <= 0.0 {
-            return Err(if j < d {
-                StudyError::ConstantFactor { factor: j }
-            } else {
-                StudyError::ConstantOutput
-            });
-        }
+    let mut mo = Moments::new(m);
+    let mut z = vec![0.0; m];
+    for k in 0..len {
+        z.iter_mut().enumerate().for_each(|(j, v)| *v = at(j, k));
+        mo.add(1.0, &z);
     }
-    let corr = |a: usize, b: usize| -> f64 { dot(a, b) / (norms[a] * norms[b]) };
+    regression_from_corr(m, &mo.correlation()?)
+}
+
+/// [`Regression`] from the correlation matrix of the `m` columns
+/// (`m x m`, row-major; the output last).
+fn regression_from_corr(m: usize, corr: &[f64]) -> Result<Regression, StudyError> {
+    let d = m - 1;
     let mut cxx = vec![0.0; d * d];
     for a in 0..d {
-        cxx[a * d + a] = 1.0;
-        for b in a + 1..d {
-            let r = corr(a, b);
-            cxx[a * d + b] = r;
-            cxx[b * d + a] = r;
+        for b in 0..d {
+            cxx[a * d + b] = corr[a * m + b];
         }
     }
-    let cxy: Vec<f64> = (0..d).map(|a| corr(a, d)).collect();
+    let cxy: Vec<f64> = (0..d).map(|a| corr[a * m + d]).collect();
     let l = cholesky(&cxx, d)?;
     let beta = cholesky_solve(&l, d, &cxy);
     let r_squared = beta.iter().zip(&cxy).map(|(b, c)| b * c).sum::<f64>();
