@@ -550,3 +550,118 @@ resamples = 100
         );
     }
 }
+
+#[test]
+fn a_study_larger_than_a_sort_run_is_analysed_out_of_core_as_in_memory() {
+    // 1,500 layouts: more than the 1,024 records the analysis sorts in
+    // memory, so the ranking and the ranks go through scratch files, and
+    // 15 chunk files are merged.
+    let dir = tmpdir("study-large");
+    let n = 1500;
+    let f = write_study(&dir, "large", n, "");
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace("chunk_size = 4", "chunk_size = 100");
+    std::fs::write(&f, text).unwrap();
+    let out = dir.join("out");
+    ok(study(&[s(&f), "--out", s(&out), "--no-charts", "-q"]));
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|f| f.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "scratch files left: {left:?}");
+    let runs = Table::read_parquet(&out.join("runs.parquet")).unwrap();
+    assert_eq!(
+        runs.u64s("sample_id").unwrap(),
+        (0..n as u64).collect::<Vec<_>>()
+    );
+    let design = Table::read_parquet(&out.join("design.parquet")).unwrap();
+    let hip = runs.f64s("hip_impact_velocity_mps").unwrap();
+    let ok_run: Vec<bool> = match runs.get("status") {
+        Some(Values::Str(v)) => v.iter().map(|s| s == "ok").collect(),
+        _ => panic!("no status column"),
+    };
+
+    // The ranking: every layout once, best first, each with its run's objective.
+    let ranking = Table::read_parquet(&out.join("ranking.parquet")).unwrap();
+    let lid = ranking.u64s("layout_id").unwrap();
+    let obj = ranking.f64s("objective_mps").unwrap();
+    let mut seen = lid.clone();
+    seen.sort_unstable();
+    assert_eq!(seen, (0..n as u64).collect::<Vec<_>>());
+    let met = match ranking.get("constraints_met") {
+        Some(Values::Bool(v)) => v.iter().map(|b| b.unwrap()).collect::<Vec<_>>(),
+        _ => panic!("no constraints_met column"),
+    };
+    for k in 0..n {
+        let l = lid[k] as usize;
+        if ok_run[l] && hip[l].is_finite() {
+            assert_eq!(obj[k], hip[l], "rank {k}: layout {l}");
+        }
+        if k > 0 && met[k] == met[k - 1] && obj[k].is_finite() && obj[k - 1].is_finite() {
+            assert!(
+                obj[k] >= obj[k - 1],
+                "rank {k}: {} after {}",
+                obj[k],
+                obj[k - 1]
+            );
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("ranking.csv")).unwrap();
+    assert_eq!(csv.lines().count(), n + 1, "a header and a line per layout");
+
+    // The sensitivity, streamed from scratch files, equals the in-memory
+    // estimator on the same rows: factor columns (less the last width),
+    // hip impact velocity, same bootstrap seed.
+    let keys: Vec<String> = design
+        .names
+        .iter()
+        .filter(|k| *k != "sample_id" && *k != "layout_id" && *k != "car_b.zones.zone.6.width_m")
+        .cloned()
+        .collect();
+    let cols: Vec<Vec<f64>> = keys.iter().map(|k| design.f64s(k).unwrap()).collect();
+    let rows: Vec<Vec<f64>> = (0..n)
+        .map(|i| cols.iter().map(|c| c[i]).collect())
+        .collect();
+    let x = broadside_study::Design::from_rows(&rows).unwrap();
+    let boot = broadside_study::Bootstrap {
+        resamples: 50,
+        confidence: 0.95,
+        seed: 11,
+    };
+    let want = broadside_study::correlation_sensitivity(&x, &hip, &boot).unwrap();
+    let sens = Table::read_parquet(&out.join("sensitivity.parquet")).unwrap();
+    let text = |c: &str| match sens.get(c) {
+        Some(Values::Str(v)) => v.clone(),
+        _ => panic!("no {c} column"),
+    };
+    let (output, factor, measure) = (text("output"), text("factor"), text("measure"));
+    let (value, low, high) = (
+        sens.f64s("value").unwrap(),
+        sens.f64s("low").unwrap(),
+        sens.f64s("high").unwrap(),
+    );
+    let mut compared = 0;
+    for r in 0..sens.height() {
+        if output[r] != "hip_impact_velocity_mps" {
+            continue;
+        }
+        let j = keys.iter().position(|k| *k == factor[r]).expect("a factor");
+        let e = match measure[r].as_str() {
+            "prcc" => want.factors[j].prcc,
+            "src" => want.factors[j].src,
+            m => panic!("measure {m}"),
+        };
+        for (got, w) in [(value[r], e.value), (low[r], e.low), (high[r], e.high)] {
+            assert!(
+                (got - w).abs() <= 1e-12 * w.abs().max(1.0),
+                "{} {}: {got} streamed, {w} in memory",
+                measure[r],
+                factor[r]
+            );
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 2 * keys.len());
+}

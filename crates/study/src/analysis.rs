@@ -392,7 +392,7 @@ pub fn rank(study: &Study, runs: &AnalysisRuns, dir: &Path) -> Result<Ranking, R
     let mut file = RecordFile::create(dir.join(format!(".ranking.tmp{pid}"))).map_err(&e)?;
     let mut sorted = sort.sorted().map_err(&e)?;
     while let Some(r) = sorted.next_record().map_err(&e)? {
-        file.push(&r).map_err(&e)?;
+        file.push(r).map_err(&e)?;
     }
     file.finish().map_err(&e)?;
     Ok(Ranking { file })

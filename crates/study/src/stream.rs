@@ -18,79 +18,20 @@ const MERGE_BYTES: usize = 1024;
 /// Records sorted in memory before a run is written out.
 pub(crate) const SORT_RUN: usize = 1024;
 
-/// A file of `f64` values (little-endian), written in order.
-pub(crate) struct ColumnFile {
-    path: PathBuf,
-    out: Option<BufWriter<File>>,
-    len: usize,
-}
-
-impl ColumnFile {
-    pub(crate) fn create(path: PathBuf) -> io::Result<Self> {
-        let f = File::create(&path)?;
-        Ok(ColumnFile {
-            path,
-            out: Some(BufWriter::with_capacity(BUFFER_BYTES, f)),
-            len: 0,
-        })
-    }
-
-    pub(crate) fn push(&mut self, v: f64) -> io::Result<()> {
-        self.len += 1;
-        self.out
-            .as_mut()
-            .expect("written before it is read")
-            .write_all(&v.to_le_bytes())
-    }
-
-    pub(crate) fn len(&self) -> usize {
-        self.len
-    }
-
-    /// Ends the writing; the file can then be read (any number of times).
-    pub(crate) fn finish(&mut self) -> io::Result<()> {
-        if let Some(mut w) = self.out.take() {
-            w.flush()?;
-        }
-        Ok(())
-    }
-
-    /// The values in order.
-    pub(crate) fn reader(&self) -> io::Result<ColumnReader> {
-        assert!(self.out.is_none(), "read before it was finished");
-        Ok(ColumnReader {
-            r: BufReader::with_capacity(BUFFER_BYTES, File::open(&self.path)?),
-            left: self.len,
-        })
-    }
-}
-
-impl Drop for ColumnFile {
-    fn drop(&mut self) {
-        self.out = None;
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
+/// A file of `f64` values (little-endian), written in order and read back
+/// in order ([`RecordFile::reader`]).
+pub(crate) type ColumnFile = RecordFile<f64>;
 
 /// The values of a [`ColumnFile`], in order.
-pub(crate) struct ColumnReader {
-    r: BufReader<File>,
-    left: usize,
-}
+pub(crate) type ColumnReader = RecordReader<f64>;
 
-impl ColumnReader {
-    /// The next value; an error past the end.
-    pub(crate) fn next_value(&mut self) -> io::Result<f64> {
-        if self.left == 0 {
-            return Err(io::Error::new(
-                io::ErrorKind::UnexpectedEof,
-                "read past the end of a column",
-            ));
-        }
-        self.left -= 1;
-        let mut b = [0u8; 8];
-        self.r.read_exact(&mut b)?;
-        Ok(f64::from_le_bytes(b))
+impl Record for f64 {
+    const SIZE: usize = 8;
+    fn put(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.to_le_bytes());
+    }
+    fn get(b: &[u8]) -> Self {
+        f64::from_le_bytes(b[..8].try_into().expect("8 bytes"))
     }
 }
 
@@ -290,7 +231,8 @@ impl<T: Record, F: Fn(&T, &T) -> Ordering> Sorted<T, F> {
     }
 }
 
-/// Records written in order to a scratch file and read back by position.
+/// Records written in order to a scratch file, then read back in order or
+/// by position; the file goes when this is dropped.
 pub(crate) struct RecordFile<T: Record> {
     path: PathBuf,
     out: Option<BufWriter<File>>,
@@ -311,7 +253,7 @@ impl<T: Record> RecordFile<T> {
         })
     }
 
-    pub(crate) fn push(&mut self, t: &T) -> io::Result<()> {
+    pub(crate) fn push(&mut self, t: T) -> io::Result<()> {
         self.bytes.clear();
         t.put(&mut self.bytes);
         self.len += 1;
@@ -321,6 +263,7 @@ impl<T: Record> RecordFile<T> {
             .write_all(&self.bytes)
     }
 
+    /// Ends the writing; the file can then be read (any number of times).
     pub(crate) fn finish(&mut self) -> io::Result<()> {
         if let Some(mut w) = self.out.take() {
             w.flush()?;
@@ -342,12 +285,46 @@ impl<T: Record> RecordFile<T> {
         f.read_exact(&mut bytes)?;
         Ok(bytes.chunks_exact(T::SIZE).map(T::get).collect())
     }
+
+    /// The records in order.
+    pub(crate) fn reader(&self) -> io::Result<RecordReader<T>> {
+        assert!(self.out.is_none(), "read before it was finished");
+        Ok(RecordReader {
+            r: BufReader::with_capacity(BUFFER_BYTES, File::open(&self.path)?),
+            left: self.len,
+            bytes: vec![0; T::SIZE],
+            _t: std::marker::PhantomData,
+        })
+    }
 }
 
 impl<T: Record> Drop for RecordFile<T> {
     fn drop(&mut self) {
         self.out = None;
         let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// The records of a [`RecordFile`], in order.
+pub(crate) struct RecordReader<T: Record> {
+    r: BufReader<File>,
+    left: usize,
+    bytes: Vec<u8>,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: Record> RecordReader<T> {
+    /// The next record; an error past the end.
+    pub(crate) fn next_value(&mut self) -> io::Result<T> {
+        if self.left == 0 {
+            return Err(io::Error::new(
+                io::ErrorKind::UnexpectedEof,
+                "read past the end of a scratch file",
+            ));
+        }
+        self.left -= 1;
+        self.r.read_exact(&mut self.bytes)?;
+        Ok(T::get(&self.bytes))
     }
 }
 
