@@ -79,27 +79,8 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
-/// Large buffers straight from and back to the system: glibc otherwise
-/// raises its mmap threshold to the largest buffer freed so far, and the
-/// merge's and the analysis' column-sized buffers then come from the heap,
-/// whose holes keep the peak growing with the row groups (measured: 0.7 MB
-/// more at 30,000 samples than with a fixed threshold).
-fn tune_allocator() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    {
-        unsafe extern "C" {
-            fn mallopt(param: i32, value: i32) -> i32;
-        }
-        const M_MMAP_THRESHOLD: i32 = -3;
-        // SAFETY: mallopt only changes the allocator's policy for later allocations.
-        unsafe {
-            mallopt(M_MMAP_THRESHOLD, 64 * 1024);
-        }
-    }
-}
-
 pub fn run(a: &StudyArgs) -> Result<()> {
-    tune_allocator();
+    broadside_study::tune_allocator();
     match &a.cmd {
         Some(StudyCmd::Merge {
             dirs,

@@ -264,58 +264,6 @@ impl Table {
     }
 }
 
-/// A table built straight into polars' compact columns (8 bytes a number,
-/// a bit a flag) instead of a [`Table`]'s options (16 bytes a number):
-/// for the tables with a row per sample or layout, written once. The same
-/// rows give the same Parquet bytes as [`Table::write_parquet`].
-#[derive(Debug, Default)]
-pub struct Frame {
-    columns: Vec<Column>,
-}
-
-impl Frame {
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// A float column without nulls.
-    pub fn f64(&mut self, name: &str, v: Vec<f64>) {
-        self.columns.push(Column::new(name.into(), v));
-    }
-
-    /// A float column, `None` for a null.
-    pub fn opt_f64(&mut self, name: &str, v: impl IntoIterator<Item = Option<f64>>) {
-        let ca: Float64Chunked = v.into_iter().collect();
-        self.columns.push(ca.with_name(name.into()).into_column());
-    }
-
-    pub fn u64(&mut self, name: &str, v: Vec<u64>) {
-        self.columns.push(Column::new(name.into(), v));
-    }
-
-    pub fn bool(&mut self, name: &str, v: Vec<bool>) {
-        self.columns.push(Column::new(name.into(), v));
-    }
-
-    /// The polars frame (one chunk); the columns must have equal lengths.
-    pub fn finish(self) -> Result<DataFrame, FrameError> {
-        let h = self.columns.first().map_or(0, |c| c.len());
-        if let Some(c) = self.columns.iter().find(|c| c.len() != h) {
-            return Err(FrameError::Build(format!(
-                "column {} has {} rows, expected {h}",
-                c.name(),
-                c.len()
-            )));
-        }
-        DataFrame::new(h, self.columns).map_err(|e| FrameError::Build(e.to_string()))
-    }
-
-    /// Write as Parquet, atomically.
-    pub fn write_parquet(self, path: &Path) -> Result<(), FrameError> {
-        crate::write_parquet(&mut self.finish()?, path)
-    }
-}
-
 /// Rows per row group of the tables written a column at a time
 /// ([`write_columns`], [`write_merged`]): fixed, so that a file's bytes
 /// depend on its rows only. The size trades the memory of one column of a
@@ -1100,36 +1048,27 @@ mod tests {
     }
 
     #[test]
-    fn a_frame_writes_the_bytes_of_the_same_table() {
+    fn a_projection_reads_only_the_named_columns() {
         let dir =
             std::env::temp_dir().join(format!("broadside-frames-dense-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let n = 1234;
-        let x: Vec<f64> = (0..n).map(|i| i as f64 * 0.37).collect();
         let y: Vec<Option<f64>> = (0..n).map(|i| (i % 7 != 0).then_some(i as f64)).collect();
-        let id: Vec<u64> = (0..n as u64).collect();
-        let flag: Vec<bool> = (0..n).map(|i| i % 3 == 0).collect();
         let mut t = Table::new();
-        t.push("id", Values::U64(id.iter().map(|&v| Some(v)).collect()));
-        t.push("x", Values::F64(x.iter().map(|&v| Some(v)).collect()));
-        t.push("y", Values::F64(y.clone()));
+        t.push("id", Values::U64((0..n as u64).map(Some).collect()));
+        t.push(
+            "x",
+            Values::F64((0..n).map(|i| Some(i as f64 * 0.37)).collect()),
+        );
+        t.push("y", Values::F64(y));
         t.push(
             "flag",
-            Values::Bool(flag.iter().map(|&v| Some(v)).collect()),
+            Values::Bool((0..n).map(|i| Some(i % 3 == 0)).collect()),
         );
         t.write_parquet(&dir.join("table.parquet")).unwrap();
-        let mut f = Frame::new();
-        f.u64("id", id);
-        f.f64("x", x);
-        f.opt_f64("y", y);
-        f.bool("flag", flag);
-        f.write_parquet(&dir.join("frame.parquet")).unwrap();
-        assert_eq!(
-            std::fs::read(dir.join("table.parquet")).unwrap(),
-            std::fs::read(dir.join("frame.parquet")).unwrap()
-        );
+        assert_eq!(Table::read_parquet(&dir.join("table.parquet")).unwrap(), t);
         let some = Table::read_parquet_columns(
-            &dir.join("frame.parquet"),
+            &dir.join("table.parquet"),
             &["flag".to_string(), "id".to_string(), "nope".to_string()],
         )
         .unwrap();

@@ -625,33 +625,38 @@ pub fn sensitivity(
                 }
                 Ok(used)
             };
-            let used = usable_rows(&mut |_, _, _| Ok(())).map_err(&e)?;
             let m = factor_cols.len() + 1;
+            // One pass: the usable rows' columns into scratch files.
+            let mut cols = (0..m)
+                .map(|j| ColumnFile::create(dir.join(format!(".column-{j}.f64.tmp{pid}"))))
+                .collect::<std::io::Result<Vec<_>>>()
+                .map_err(&e)?;
+            let used = usable_rows(&mut |_, x, y| {
+                for (j, c) in cols.iter_mut().enumerate() {
+                    c.push(if j + 1 < m { x[j] } else { y })?;
+                }
+                Ok(())
+            })
+            .map_err(&e)?;
             // The ranks of every column among the usable rows.
             let mut rank_files = Vec::with_capacity(m);
-            for j in 0..m {
-                let mut file =
-                    ColumnFile::create(dir.join(format!(".rank-{j}.f64.tmp{pid}"))).map_err(&e)?;
-                let mut col =
-                    ColumnFile::create(dir.join(format!(".column.f64.tmp{pid}"))).map_err(&e)?;
-                usable_rows(&mut |_, x, y| col.push(if j + 1 < m { x[j] } else { y }))
-                    .map_err(&e)?;
+            for (j, mut col) in cols.into_iter().enumerate() {
                 col.finish().map_err(&e)?;
                 let mut values = col.reader().map_err(&e)?;
+                let mut file =
+                    ColumnFile::create(dir.join(format!(".rank-{j}.f64.tmp{pid}"))).map_err(&e)?;
                 ranks_into(dir, used, |_| values.next_value(), &mut file).map_err(&e)?;
                 rank_files.push(file);
             }
             // Rows handed out in order, pass after pass.
             struct Pass {
                 next: usize,
-                rows: std::vec::IntoIter<(Vec<f64>, f64)>,
                 reader: Option<RunsReader>,
                 sample: usize,
                 ranks: Vec<ColumnReader>,
             }
             let state = std::sync::Mutex::new(Pass {
                 next: 0,
-                rows: Vec::new().into_iter(),
                 reader: None,
                 sample: 0,
                 ranks: Vec::new(),
@@ -669,7 +674,6 @@ pub fn sensitivity(
                             .collect::<std::io::Result<_>>()
                             .map_err(io)?;
                         st.next = 0;
-                        st.rows = Vec::new().into_iter();
                     }
                     assert_eq!(r, st.next, "rows are read in order");
                     st.next += 1;

@@ -82,7 +82,9 @@ pub use file::{
     FactorSpec, ObjectiveSpec, Points, RankBy, Scale, SensitivitySpec, Study, StudyFile,
     WidthsSpec, set_arg,
 };
-pub use runner::{Progress, RunConfig, RunReport, design_table, merge, run, run_sample};
+pub use runner::{
+    Progress, RunConfig, RunReport, design_table, merge, run, run_sample, tune_allocator,
+};
 
 pub use design::{
     Design, LatinHypercube, PointSource, SaltelliBase, SaltelliDesign, full_factorial,

@@ -165,20 +165,41 @@ fn write_design(study: &Study, path: &Path) -> Result<(), RunError> {
     )?)
 }
 
+/// glibc's allocator, set for a study (a process-wide policy: call it once,
+/// before the study; elsewhere it does nothing). Large buffers come from and
+/// go back to the system: glibc otherwise raises its mmap threshold to the
+/// largest buffer freed so far, and the merge's and the analysis'
+/// column-sized buffers then come from the heap, whose holes kept the peak
+/// growing with the row groups (measured: 0.7 MB more at 30,000 samples
+/// than with the fixed threshold).
+pub fn tune_allocator() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        const M_MMAP_THRESHOLD: i32 = -3;
+        // SAFETY: mallopt only changes the allocator's policy for later allocations.
+        unsafe {
+            glibc::mallopt(M_MMAP_THRESHOLD, 64 * 1024);
+        }
+    }
+}
+
 /// Hands the memory the runs freed back to the system (glibc keeps it in
 /// per-thread arenas otherwise, where the merge on the main thread cannot
 /// reuse it, so the peak would carry the runs' fragmentation into the
 /// merge).
 fn release_free_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    {
-        unsafe extern "C" {
-            fn malloc_trim(pad: usize) -> i32;
-        }
-        // SAFETY: glibc's malloc_trim only returns free memory to the system.
-        unsafe {
-            malloc_trim(0);
-        }
+    // SAFETY: malloc_trim only returns free memory to the system.
+    unsafe {
+        glibc::malloc_trim(0);
+    }
+}
+
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+mod glibc {
+    unsafe extern "C" {
+        pub fn mallopt(param: i32, value: i32) -> i32;
+        pub fn malloc_trim(pad: usize) -> i32;
     }
 }
 
