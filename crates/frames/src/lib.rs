@@ -172,10 +172,15 @@ pub(crate) fn with_tmp(
         file: tmp.clone(),
         source,
     })?;
-    f(&mut file).map_err(|e| FrameError::Polars {
-        file: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    if let Err(e) = f(&mut file) {
+        // A failed write leaves no temporary file behind.
+        drop(file);
+        let _ = std::fs::remove_file(&tmp);
+        return Err(FrameError::Polars {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        });
+    }
     file.sync_all().map_err(|source| FrameError::Io {
         file: tmp.clone(),
         source,

@@ -522,6 +522,7 @@ pub fn write_merged(
         a = b;
     }
     let source = MergeSource {
+        start: ids.start,
         parts: info,
         names: template
             .get_column_names()
@@ -536,29 +537,15 @@ pub fn write_merged(
         template.schema(),
         ids.end - ids.start,
         group_rows as usize,
-        std::sync::Arc::new(Offset {
-            start: ids.start,
-            inner: source,
-        }),
+        std::sync::Arc::new(source),
     )?;
     Ok(Ok((ids.end - ids.start) as usize))
 }
 
-/// A source whose rows are numbered from `start`.
-struct Offset<S> {
-    start: u64,
-    inner: S,
-}
-
-impl<S: RawSource> RawSource for Offset<S> {
-    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> PolarsResult<Column> {
-        self.inner
-            .column(c, rows.start + self.start..rows.end + self.start)
-    }
-}
-
 /// The columns of a merge: the row group being written and where its rows are.
 struct MergeSource {
+    /// Sample id of the merge's first row.
+    start: u64,
     parts: Vec<Part>,
     names: Vec<String>,
     group: std::sync::Mutex<Option<(std::ops::Range<u64>, std::sync::Arc<Group>)>>,
@@ -566,7 +553,8 @@ struct MergeSource {
 }
 
 impl RawSource for MergeSource {
-    fn column(&self, c: usize, ids: std::ops::Range<u64>) -> PolarsResult<Column> {
+    fn column(&self, c: usize, rows: std::ops::Range<u64>) -> PolarsResult<Column> {
+        let ids = rows.start + self.start..rows.end + self.start;
         let group = {
             let mut g = self.group.lock().expect("not poisoned");
             match &*g {

@@ -10,6 +10,7 @@ use broadside_frames::study::{
 use serde_json::json;
 
 use crate::file::{ColumnRole, RankBy};
+use crate::runner::io;
 use crate::sensitivity::correlation_streamed;
 use crate::stream::{ColumnFile, ColumnReader, ExternalSort, Record, RecordFile, ranks_into};
 use crate::{Bootstrap, RunError, RunReport, Study, StudyError, sobol_indices};
@@ -242,16 +243,6 @@ impl RunsReader {
     }
 }
 
-/// The columns of the runs table that the analysis reads.
-pub fn analysis_columns(study: &Study) -> Vec<String> {
-    let mut v: Vec<String> = ["sample_id", "status", "depth_reached"]
-        .into_iter()
-        .map(String::from)
-        .collect();
-    v.extend(analysis_outputs(study));
-    v
-}
-
 impl Record for Ranked {
     const SIZE: usize = 33;
     fn put(&self, out: &mut Vec<u8>) {
@@ -307,19 +298,13 @@ impl Ranking {
     }
 }
 
-fn io_err(dir: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        path: dir.to_path_buf(),
-        source,
-    }
-}
-
-/// Layouts best first (constraints met, then the objective, the cost, the id), sorted out of core into a scratch
-/// file of `dir`: a layout's objective is its run's (the worst or mean
-/// over its crossed levels), its constraints those of all its runs.
+/// Layouts best first (constraints met, then the objective, the cost, the
+/// id), sorted out of core into a scratch file of `dir`: a layout's
+/// objective is its run's (the worst or mean over its crossed levels), its
+/// constraints those of all its runs.
 pub fn rank(study: &Study, runs: &AnalysisRuns, dir: &Path) -> Result<Ranking, RunError> {
     let n = runs.len();
-    let e = io_err(dir);
+    let e = io(dir);
     let obj = runs.output(&study.file.objective.output);
     let intr = runs.output("peak_station_intrusion_m");
     let force = runs.output("peak_contact_force_n");
@@ -354,7 +339,7 @@ pub fn rank(study: &Study, runs: &AnalysisRuns, dir: &Path) -> Result<Ranking, R
             cost: study.cost(&values_row),
             sample,
         })
-        .map_err(io_err(dir))
+        .map_err(io(dir))
     };
     for r in 0..n {
         reader.next_into(&mut row).map_err(&e)?;
@@ -512,7 +497,7 @@ fn write_ranking(study: &Study, ranking: Ranking, out: &Path) -> Result<(), RunE
             ranking: ranking.clone(),
         }),
     )?;
-    let e = io_err(out);
+    let e = io(out);
     let mut csv = CsvAppender::create(&out.join("ranking.csv"))?;
     let mut at = 0;
     loop {
@@ -563,7 +548,7 @@ pub fn sensitivity(
     runs: &AnalysisRuns,
     dir: &Path,
 ) -> Result<(Vec<SensRow>, Vec<String>), RunError> {
-    let e = io_err(dir);
+    let e = io(dir);
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     let s = &study.file.sensitivity;
@@ -805,7 +790,7 @@ pub fn write_outputs(
     let ranking = rank(study, runs, out)?;
     let n_layouts = ranking.len();
     // The summary prints the best five; the rest is in the files.
-    let ranked = ranking.get(0, 5).map_err(io_err(out))?;
+    let ranked = ranking.get(0, 5).map_err(io(out))?;
     write_ranking(study, ranking, out)?;
     let (sens, notes) = sensitivity(study, runs, out)?;
     sensitivity_table(&sens).write_parquet(&out.join("sensitivity.parquet"))?;

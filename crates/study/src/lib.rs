@@ -73,8 +73,8 @@ mod simplex;
 mod stream;
 
 pub use analysis::{
-    AnalysisRuns, AnalysisTap, Ranked, Ranking, RunRow, RunsReader, SensRow, analysis_columns,
-    analysis_outputs, rank, ranking_table, sensitivity, sensitivity_table, write_outputs,
+    AnalysisRuns, AnalysisTap, Ranked, Ranking, RunRow, RunsReader, SensRow, analysis_outputs,
+    rank, ranking_table, sensitivity, sensitivity_table, write_outputs,
 };
 pub use error::RunError;
 pub use file::{

@@ -89,7 +89,8 @@ struct Manifest {
     n_samples: usize,
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+/// An I/O error on `path` as a [`RunError`].
+pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |source| RunError::Io {
         path: path.to_path_buf(),
         source,

@@ -363,26 +363,11 @@ pub(crate) fn correlation_streamed(
         });
     }
     let (mut v, mut q) = (vec![0.0; m], vec![0.0; m]);
-    // Pass 1: the shifts (the first row) and whether a column is constant.
+    // The shifts: the first row (a constant column is found by its zero
+    // variance after the pass).
     row(0, &mut v, &mut q)?;
     let (v0, q0) = (v.clone(), q.clone());
-    let mut varies = vec![false; m];
-    for r in 1..used {
-        row(r, &mut v, &mut q)?;
-        varies
-            .iter_mut()
-            .zip(&v)
-            .zip(&v0)
-            .for_each(|((f, a), b)| *f |= a != b);
-    }
-    if let Some(j) = varies.iter().position(|f| !f) {
-        return Err(if j < d {
-            StudyError::ConstantFactor { factor: j }
-        } else {
-            StudyError::ConstantOutput
-        });
-    }
-    // Pass 2: the full sample's moments and every replicate's, a block of
+    // One pass: the full sample's moments and every replicate's, a block of
     // rows at a time (the replicates in parallel over each block).
     let resamples = bootstrap.resamples;
     let keys: Vec<u64> = (0..resamples)
