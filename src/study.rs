@@ -115,6 +115,16 @@ fn run_study(a: &StudyRunArgs) -> Result<()> {
         chunk_size: a.chunk_size,
         delay_ms: a.delay_ms,
     };
+    // The design's quality first, while the memory is otherwise empty
+    // (computed after the runs, its blocks add to the analysis' peak). It
+    // is O(n^2): about 16 s at 100,000 points.
+    if !a.quiet && study.n_samples >= 20_000 && study.quality_pending() {
+        eprintln!(
+            "study {}: design quality of {} points (O(n^2), a while)",
+            study.file.name, study.n_samples
+        );
+    }
+    study.quality();
     let report = broadside_study::run(&study, &cfg)?;
     if let Some((k, n)) = shard {
         println!(
@@ -134,6 +144,12 @@ fn run_study(a: &StudyRunArgs) -> Result<()> {
         .runs
         .as_ref()
         .context("the study finished without a runs table")?;
+    if !a.quiet {
+        eprintln!(
+            "study {}: ranking and sensitivity of {} runs",
+            study.file.name, study.n_samples
+        );
+    }
     let text = broadside_study::write_outputs(
         &study,
         runs,

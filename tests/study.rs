@@ -171,6 +171,13 @@ fn one_thread_and_all_threads_give_bit_identical_runs() {
     ] {
         assert!(j.get(k).is_some(), "study.json lacks {k}");
     }
+    // A hypercube of 24 points: the quality is computed (after the runs).
+    let q = &j["design_quality"];
+    assert!(
+        q["min_distance"].as_f64().is_some_and(|d| d > 0.0)
+            && q["cd2"].as_f64().is_some_and(|c| c > 0.0),
+        "design_quality {q}"
+    );
     assert_eq!(
         j["counts"]["ok"].as_u64().unwrap() + j["counts"]["failed"].as_u64().unwrap(),
         24

@@ -805,7 +805,7 @@ pub fn write_outputs(
         "columns": study.columns.iter().map(|c| c.key.clone()).collect::<Vec<_>>(),
         "samples": study.n_samples,
         "layouts": n_layouts,
-        "design_quality": study.quality.map(|q| json!({
+        "design_quality": study.quality().map(|q| json!({
             "min_distance": q.min_distance, "cd2": q.cd2, "max_abs_correlation": q.max_abs_correlation,
         })),
         "counts": { "ok": ok, "failed": failed },
@@ -844,8 +844,11 @@ fn summary(
         Some(r) if r.ran > 0 => {
             let _ = writeln!(
                 s,
-                "; {} run now in {wall_s:.2} s: {:.1} runs/s on {} threads",
-                r.ran, r.throughput, r.threads
+                "; {} run now in {wall_s:.2} s: {:.1} runs/s on {} thread{}",
+                r.ran,
+                r.throughput,
+                r.threads,
+                if r.threads == 1 { "" } else { "s" }
             );
         }
         Some(r) => {
@@ -855,7 +858,7 @@ fn summary(
             let _ = writeln!(s, "; merged");
         }
     }
-    if let Some(q) = study.quality {
+    if let Some(q) = study.quality() {
         let _ = writeln!(
             s,
             "design quality: min distance {:.4}, CD2 {:.3e}, max |corr| {:.4}",

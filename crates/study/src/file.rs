@@ -314,7 +314,10 @@ pub struct Study {
     pub composition: Option<(WidthComposition, usize)>,
     /// The crossed levels (empty unless crossed).
     pub cross_levels: Vec<f64>,
-    pub quality: Option<Quality>,
+    /// The hypercube's quality, computed when first asked for
+    /// ([`Study::quality`]): it costs `O(n^2)`, about 16 s at 100,000
+    /// points, which loading a study (e.g. to merge shards) need not pay.
+    quality: std::sync::OnceLock<Quality>,
     /// Saltelli base points and hypercube columns, when the design is one.
     pub saltelli: Option<(usize, usize)>,
     /// Names of the hypercube columns (for Sobol indices).
@@ -371,6 +374,24 @@ fn hash_of(parts: &[&[u8]]) -> String {
 }
 
 impl Study {
+    /// The space-filling quality of a hypercube design (plain or
+    /// optimised; `None` for a grid or a Saltelli design), computed on the
+    /// first call.
+    pub fn quality(&self) -> Option<Quality> {
+        let unit = self.hypercube()?;
+        Some(*self.quality.get_or_init(|| quality_of(unit)))
+    }
+
+    /// Whether [`Study::quality`] has a quality still to compute.
+    pub fn quality_pending(&self) -> bool {
+        self.hypercube().is_some() && self.quality.get().is_none()
+    }
+
+    /// The design's points when they are a hypercube (plain or optimised).
+    fn hypercube(&self) -> Option<&Points> {
+        self.unit.as_ref().filter(|_| self.saltelli.is_none())
+    }
+
     /// Read and validate a study file.
     pub fn load(path: &Path) -> Result<Study, RunError> {
         let text = std::fs::read_to_string(path).map_err(|source| RunError::Io {
@@ -808,7 +829,6 @@ impl Study {
             ));
         }
         let mut unit = None;
-        let mut quality = None;
         let mut salt = None;
         let mut grid_levels = None;
         match file.design {
@@ -826,7 +846,6 @@ impl Study {
                         .map_err(|e| invalid(path, "samples", samples, e.to_string()))?,
                     )
                 };
-                quality = Some(quality_of(&d));
                 unit = Some(d);
             }
             DesignKind::Saltelli => {
@@ -890,7 +909,7 @@ impl Study {
             grid: grid_levels.map(|g| g.0),
             composition,
             cross_levels,
-            quality,
+            quality: std::sync::OnceLock::new(),
             saltelli: salt,
             unit_names,
             hash,

@@ -54,15 +54,92 @@ impl Design {
     }
 }
 
-fn block(src: &dyn PointSource, b: usize) -> Vec<f64> {
-    let (n, d) = (src.n(), src.d());
-    let lo = b * QUALITY_BLOCK;
-    let hi = (lo + QUALITY_BLOCK).min(n);
-    let mut x = vec![0.0; (hi - lo) * d];
-    for (k, row) in x.chunks_exact_mut(d).enumerate() {
-        src.point_into(lo + k, row);
+/// Points of one block, coordinate-major: `x[k * len + j]` is point `j`'s
+/// coordinate `k` and `h[k * len + j]` its `0.5 |x - 0.5|`, the half of the
+/// centred-L2 kernel that depends on one point. The pair loops run over a
+/// block's points innermost, independent of one another, so they vectorise
+/// instead of waiting on one product's chain of multiplications.
+struct Block {
+    len: usize,
+    x: Vec<f64>,
+    h: Vec<f64>,
+}
+
+/// Points the pair loops take at a time.
+const LANES: usize = 4;
+
+impl Block {
+    fn new(src: &dyn PointSource, b: usize) -> Self {
+        let (n, d) = (src.n(), src.d());
+        let lo = b * QUALITY_BLOCK;
+        let len = (lo + QUALITY_BLOCK).min(n) - lo;
+        let mut p = vec![0.0; d];
+        let (mut x, mut h) = (vec![0.0; len * d], vec![0.0; len * d]);
+        for j in 0..len {
+            src.point_into(lo + j, &mut p);
+            for (k, &v) in p.iter().enumerate() {
+                x[k * len + j] = v;
+                h[k * len + j] = 0.5 * (v - 0.5).abs();
+            }
+        }
+        Block { len, x, h }
     }
-    x
+
+    /// Point `j` of the block.
+    fn point(&self, j: usize) -> Vec<f64> {
+        let d = self.x.len() / self.len.max(1);
+        (0..d).map(|k| self.x[k * self.len + j]).collect()
+    }
+
+    /// Point `a` against the block's points `from..`: lowers `min_d2` to the
+    /// smallest squared distance and adds the pair kernels
+    /// ([`cd_pair_factor`] multiplied over the coordinates in order) to
+    /// `ksum` in a fixed order (each lane's points, then the lanes in turn).
+    /// `base` is `1 + 0.5 |a_k - 0.5|` per coordinate.
+    fn against(&self, a: &[f64], base: &[f64], from: usize, min_d2: &mut f64, ksum: &mut f64) {
+        let len = self.len;
+        // LANES points at a time, their sums held in registers over the
+        // coordinates; the smallest distance and the kernel sum are kept
+        // per lane and joined at the end, in a fixed order.
+        let (mut lane_min, mut lane_sum) = ([f64::INFINITY; LANES], [0.0; LANES]);
+        let mut j = from;
+        while j + LANES <= len {
+            let (mut s, mut q) = ([0.0; LANES], [1.0; LANES]);
+            for (k, (&u, &c)) in a.iter().zip(base).enumerate() {
+                let xs = &self.x[k * len + j..k * len + j + LANES];
+                let hs = &self.h[k * len + j..k * len + j + LANES];
+                for l in 0..LANES {
+                    let e = u - xs[l];
+                    s[l] += e * e;
+                    // `cd_pair_factor(u, v)`, its terms in the same order.
+                    q[l] *= c + hs[l] - 0.5 * e.abs();
+                }
+            }
+            for l in 0..LANES {
+                lane_min[l] = if s[l] < lane_min[l] {
+                    s[l]
+                } else {
+                    lane_min[l]
+                };
+                lane_sum[l] += q[l];
+            }
+            j += LANES;
+        }
+        for (l, j) in (j..len).enumerate() {
+            let (mut s, mut q) = (0.0, 1.0);
+            for (k, (&u, &c)) in a.iter().zip(base).enumerate() {
+                let e = u - self.x[k * len + j];
+                s += e * e;
+                q *= c + self.h[k * len + j] - 0.5 * e.abs();
+            }
+            lane_min[l] = lane_min[l].min(s);
+            lane_sum[l] += q;
+        }
+        for l in 0..LANES {
+            *min_d2 = min_d2.min(lane_min[l]);
+            *ksum += lane_sum[l];
+        }
+    }
 }
 
 /// The [`Quality`] of the points of `src`. Costs `O(n^2 d)` (parallel over
@@ -76,39 +153,26 @@ pub fn quality_of(src: &dyn PointSource) -> Quality {
     let blocks = n.div_ceil(QUALITY_BLOCK);
     // Per block I: (min squared distance of its points to later ones,
     // sum over its points of K_ii + 2 sum_{j>i} K_ij, sum of h_i); the
-    // sums run over points in order, so the result is the same on any
-    // number of threads.
+    // sums run in an order fixed by the points alone, so the result is the
+    // same on any number of threads.
     let per_block: Vec<(f64, f64, f64)> = (0..blocks)
         .into_par_iter()
         .map(|bi| {
-            let xi = block(src, bi);
-            let rows_i: Vec<&[f64]> = xi.chunks_exact(d).collect();
+            let bi_pts = Block::new(src, bi);
+            let rows_i: Vec<Vec<f64>> = (0..bi_pts.len).map(|p| bi_pts.point(p)).collect();
             let mut min_d2 = vec![f64::INFINITY; rows_i.len()];
             let mut ksum = vec![0.0; rows_i.len()];
-            let pair = |a: &[f64], b: &[f64]| {
-                let mut d2 = 0.0;
-                let mut k = 1.0;
-                for (&u, &v) in a.iter().zip(b) {
-                    d2 += (u - v) * (u - v);
-                    k *= cd_pair_factor(u, v);
-                }
-                (d2, k)
-            };
+            let bases: Vec<Vec<f64>> = rows_i
+                .iter()
+                .map(|a| a.iter().map(|&u| 1.0 + 0.5 * (u - 0.5).abs()).collect())
+                .collect();
             for (p, a) in rows_i.iter().enumerate() {
-                for b in &rows_i[p + 1..] {
-                    let (d2, k) = pair(a, b);
-                    min_d2[p] = min_d2[p].min(d2);
-                    ksum[p] += k;
-                }
+                bi_pts.against(a, &bases[p], p + 1, &mut min_d2[p], &mut ksum[p]);
             }
             for bj in bi + 1..blocks {
-                let xj = block(src, bj);
+                let bj_pts = Block::new(src, bj);
                 for (p, a) in rows_i.iter().enumerate() {
-                    for b in xj.chunks_exact(d) {
-                        let (d2, k) = pair(a, b);
-                        min_d2[p] = min_d2[p].min(d2);
-                        ksum[p] += k;
-                    }
+                    bj_pts.against(a, &bases[p], 0, &mut min_d2[p], &mut ksum[p]);
                 }
             }
             let mut out = (f64::INFINITY, 0.0, 0.0);
@@ -214,5 +278,42 @@ mod tests {
         let expected = (13.0f64 / 12.0).powi(3) - 1.0;
         assert!((q.cd2 - expected).abs() < 1e-14, "cd2 {}", q.cd2);
         assert_eq!(q.max_abs_correlation, 0.0);
+    }
+
+    /// The blocked, lane-wise computation against the definitions summed
+    /// pair by pair, on a design of three blocks whose last block is not a
+    /// multiple of the lanes.
+    #[test]
+    fn blocked_quality_equals_the_pairwise_definitions() {
+        let (n, d) = (2 * QUALITY_BLOCK + 4 * LANES + 3, 5);
+        let design = crate::design::random_design(n, d, 7).unwrap();
+        let q = design.quality();
+        // The pair sum compensated (Kahan), so that it is the accurate one.
+        let (mut min_d2, mut pair_sum, mut carry, mut point_sum) = (f64::INFINITY, 0.0, 0.0, 0.0);
+        for i in 0..n {
+            let a = design.row(i);
+            point_sum += a.iter().map(|&u| cd_point_factor(u)).product::<f64>();
+            for j in 0..n {
+                let b = design.row(j);
+                let k = a.iter().zip(b).map(|(&u, &v)| cd_pair_factor(u, v));
+                let y = k.product::<f64>() - carry;
+                let t = pair_sum + y;
+                carry = (t - pair_sum) - y;
+                pair_sum = t;
+                if j != i {
+                    let d2: f64 = a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum();
+                    min_d2 = min_d2.min(d2);
+                }
+            }
+        }
+        assert_eq!(q.min_distance, min_d2.sqrt());
+        let cd2 = cd2_from_sums(n, d, point_sum, pair_sum);
+        // CD^2 is a difference of terms near (13/12)^d = 1.49: rounding
+        // shows against that scale, not against CD^2's own.
+        assert!(
+            (q.cd2 - cd2).abs() < 1e-13,
+            "CD^2 {:.17e} blocked, {cd2:.17e} pair by pair",
+            q.cd2
+        );
     }
 }
