@@ -117,14 +117,17 @@ fn run_study(a: &StudyRunArgs) -> Result<()> {
     };
     // The design's quality first, while the memory is otherwise empty
     // (computed after the runs, its blocks add to the analysis' peak). It
-    // is O(n^2): about 16 s at 100,000 points.
-    if !a.quiet && study.n_samples >= 20_000 && study.quality_pending() {
-        eprintln!(
-            "study {}: design quality of {} points (O(n^2), a while)",
-            study.file.name, study.n_samples
-        );
+    // is O(n^2), about 16 s at 100,000 points, and only the summary needs
+    // it: a shard leaves it to the merge.
+    if shard.is_none() {
+        if !a.quiet && study.n_samples >= 20_000 && study.quality_pending() {
+            eprintln!(
+                "study {}: design quality of {} points (O(n^2), a while)",
+                study.file.name, study.n_samples
+            );
+        }
+        study.quality();
     }
-    study.quality();
     let report = broadside_study::run(&study, &cfg)?;
     if let Some((k, n)) = shard {
         println!(

@@ -171,7 +171,7 @@ fn one_thread_and_all_threads_give_bit_identical_runs() {
     ] {
         assert!(j.get(k).is_some(), "study.json lacks {k}");
     }
-    // A hypercube of 24 points: the quality is computed (after the runs).
+    // A hypercube of 24 points: its quality is reported.
     let q = &j["design_quality"];
     assert!(
         q["min_distance"].as_f64().is_some_and(|d| d > 0.0)

@@ -61,6 +61,7 @@ impl Design {
 /// instead of waiting on one product's chain of multiplications.
 struct Block {
     len: usize,
+    d: usize,
     x: Vec<f64>,
     h: Vec<f64>,
 }
@@ -82,13 +83,12 @@ impl Block {
                 h[k * len + j] = 0.5 * (v - 0.5).abs();
             }
         }
-        Block { len, x, h }
+        Block { len, d, x, h }
     }
 
     /// Point `j` of the block.
     fn point(&self, j: usize) -> Vec<f64> {
-        let d = self.x.len() / self.len.max(1);
-        (0..d).map(|k| self.x[k * self.len + j]).collect()
+        (0..self.d).map(|k| self.x[k * self.len + j]).collect()
     }
 
     /// Point `a` against the block's points `from..`: lowers `min_d2` to the
@@ -125,12 +125,13 @@ impl Block {
             }
             j += LANES;
         }
+        // The last points one at a time, from the definitions.
         for (l, j) in (j..len).enumerate() {
             let (mut s, mut q) = (0.0, 1.0);
-            for (k, (&u, &c)) in a.iter().zip(base).enumerate() {
-                let e = u - self.x[k * len + j];
-                s += e * e;
-                q *= c + self.h[k * len + j] - 0.5 * e.abs();
+            for (k, &u) in a.iter().enumerate() {
+                let v = self.x[k * len + j];
+                s += (u - v) * (u - v);
+                q *= cd_pair_factor(u, v);
             }
             lane_min[l] = lane_min[l].min(s);
             lane_sum[l] += q;
