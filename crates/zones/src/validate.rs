@@ -48,6 +48,12 @@ const BRANCH_SAMPLES: [f64; 10] = [0.05, 0.2, 0.4, 0.6, 0.8, 0.9, 0.97, 0.99, 0.
 /// Number of `p_k` values, log-spaced over `[P_MAX_M2 * 1e-6, P_MAX_M2]`.
 const P_K_SAMPLES: usize = 240;
 
+/// The log-spaced `p_k` values, computed once: every model a study builds
+/// is checked on them (each value a `powf`).
+static P_K_GRID: std::sync::LazyLock<[f64; P_K_SAMPLES]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|i| P_MAX_M2 * 1e-6_f64.powf(1.0 - i as f64 / (P_K_SAMPLES - 1) as f64))
+});
+
 /// The two passivity laws every characteristic must obey, checked on a grid
 /// of `p_k` over `(0, P_MAX_M2]` (plus the model's own knots):
 ///
@@ -66,9 +72,8 @@ pub(crate) fn check_passive(
     model: &impl Hysteresis,
     knots: &[f64],
 ) -> Result<(), ZoneError> {
-    let mut grid: Vec<f64> = (0..P_K_SAMPLES)
-        .map(|i| P_MAX_M2 * 1e-6_f64.powf(1.0 - i as f64 / (P_K_SAMPLES - 1) as f64))
-        .collect();
+    let mut grid: Vec<f64> = Vec::with_capacity(P_K_SAMPLES + 4 * knots.len());
+    grid.extend_from_slice(&*P_K_GRID);
     for &k in knots {
         if k > 0.0 && k <= P_MAX_M2 {
             // Each knot and points just either side of it.
