@@ -40,6 +40,8 @@ mod simulate;
 pub mod spec;
 pub mod test_models;
 
+/// What [`Model::from_spec_checked`] takes.
+pub use broadside_zones::CheckedCharacteristic;
 pub use dynamics::{Derived, ElementOut, Memories, eval, initial_state, kinetic_energy, state_len};
 pub use error::{SimError, SpecError};
 pub use model::{Body, Dummy, Element, Model, Solver, Station, Tyres, ZoneGeom};

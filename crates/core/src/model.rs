@@ -4,7 +4,7 @@
 use crate::error::SpecError;
 use crate::geometry::Vec2;
 use crate::spec::{CarSpec, Face, RestitutionRule, Spec, WheelState, ZoneSetSpec};
-use broadside_zones::{Zone, ZoneModel};
+use broadside_zones::{CheckedCharacteristic, Zone, ZoneModel};
 
 /// One deformation zone in its body frame.
 #[derive(Clone, Debug)]
@@ -193,9 +193,8 @@ fn zone_rect(face: Face, u0: f64, u1: f64, v0: f64, v1: f64) -> [Vec2; 4] {
 fn build_zones(
     car: &str,
     spec: &ZoneSetSpec,
-    length: f64,
-    width: f64,
-    cog: Vec2,
+    (length, width, cog): (f64, f64, Vec2),
+    checked: &[CheckedCharacteristic],
 ) -> Result<Vec<ZoneGeom>, SpecError> {
     let key = format!("{car}.zones");
     if spec.zones.is_empty() {
@@ -260,12 +259,12 @@ fn build_zones(
             }
         }
         let scale = positive(&format!("{zk}.stiffness_scale"), z.stiffness_scale)?;
-        let ch = if scale == 1.0 {
-            z.characteristic.clone()
-        } else {
-            z.characteristic.scaled(scale)
+        let built = match checked.iter().find(|c| c.spec() == &z.characteristic) {
+            Some(c) => c.build_scaled(&z.name, scale),
+            None if scale == 1.0 => z.characteristic.build(&z.name),
+            None => z.characteristic.scaled(scale).build(&z.name),
         };
-        let zone: Zone = ch.build(&z.name).map_err(|e| {
+        let zone: Zone = built.map_err(|e| {
             SpecError::new(
                 format!("{zk}.characteristic"),
                 &z.name,
@@ -315,7 +314,12 @@ fn build_zones(
     Ok(out)
 }
 
-fn build_body(car: &str, c: &CarSpec, g: f64) -> Result<Body, SpecError> {
+fn build_body(
+    car: &str,
+    c: &CarSpec,
+    g: f64,
+    checked: &[CheckedCharacteristic],
+) -> Result<Body, SpecError> {
     let k = |s: &str| format!("{car}.{s}");
     let test_mass = positive(&k("mass_kg"), c.mass_kg)?;
     let dm = positive(&k("dummy.mass_kg"), c.dummy.mass_kg)?;
@@ -405,7 +409,7 @@ fn build_body(car: &str, c: &CarSpec, g: f64) -> Result<Body, SpecError> {
         Face::Left => Vec2::new(0.0, 1.0),
         Face::Right => Vec2::new(0.0, -1.0),
     };
-    let zones = build_zones(car, &c.zones, length, width, cog)?;
+    let zones = build_zones(car, &c.zones, (length, width, cog), checked)?;
     finite(&k("speed_kmh"), c.speed_kmh)?;
     finite(&k("heading_deg"), c.heading_deg)?;
     if let Some(tr) = c.travel_deg {
@@ -442,6 +446,17 @@ impl Body {
 impl Model {
     /// Validate a spec once and convert it to SI. Errors name the scenario key.
     pub fn from_spec(spec: &Spec) -> Result<Model, SpecError> {
+        Model::from_spec_checked(spec, &[])
+    }
+
+    /// [`Model::from_spec`], where a zone whose characteristic is one of
+    /// `checked` is built from it at its stiffness scale without repeating
+    /// the passivity check ([`CheckedCharacteristic`]): the same model, for
+    /// a study that builds one per sample.
+    pub fn from_spec_checked(
+        spec: &Spec,
+        checked: &[CheckedCharacteristic],
+    ) -> Result<Model, SpecError> {
         let g = positive("road.gravity_mps2", spec.road.gravity_mps2)?;
         let mu_road = non_negative("road.mu", spec.road.mu)?;
         let mut b_car = spec.car_b.clone();
@@ -454,8 +469,8 @@ impl Model {
         }
         let hip_u = finite("occupant.hip_u_m", spec.occupant.hip_u_m)?;
         b_car.dummy.u_m = Some(hip_u);
-        let mut a = build_body("car_a", &spec.car_a, g)?;
-        let mut b = build_body("car_b", &b_car, g)?;
+        let mut a = build_body("car_a", &spec.car_a, g, checked)?;
+        let mut b = build_body("car_b", &b_car, g, checked)?;
         if a.face != Face::Front {
             return Err(SpecError::new(
                 "car_a.zones.face",

@@ -18,7 +18,7 @@
 //! assert!(err.to_string().contains("plain number"));
 //! ```
 
-use broadside_core::{Model, Spec};
+use broadside_core::{CheckedCharacteristic, Model, Spec};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 use toml::{Table, Value};
@@ -102,7 +102,16 @@ impl Scenario {
 
 /// [`Model::from_spec`] with the error mapped to the key's file.
 pub fn model_from_spec(spec: &Spec, origins: &Origins) -> Result<Model, ScenarioError> {
-    Model::from_spec(spec).map_err(|e| ScenarioError::Value {
+    model_from_spec_checked(spec, origins, &[])
+}
+
+/// [`Model::from_spec_checked`] with the error mapped to the key's file.
+pub fn model_from_spec_checked(
+    spec: &Spec,
+    origins: &Origins,
+    checked: &[CheckedCharacteristic],
+) -> Result<Model, ScenarioError> {
+    Model::from_spec_checked(spec, checked).map_err(|e| ScenarioError::Value {
         origin: origins.of(&e.key),
         key: e.key,
         value: e.value,

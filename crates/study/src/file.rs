@@ -4,7 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use broadside_scenario::{Origins, apply_set, lookup, model_from_spec, spec_from_tree};
+use broadside_core::CheckedCharacteristic;
+use broadside_scenario::{
+    Origins, apply_set, lookup, model_from_spec, model_from_spec_checked, spec_from_tree,
+};
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
@@ -327,6 +330,10 @@ pub struct Study {
     /// Base values of car B's zone widths [m] and stiffness scales.
     pub base_widths: Vec<f64>,
     pub base_scales: Vec<f64>,
+    /// The base scenario's zone characteristics (both cars), checked once:
+    /// a sample that keeps a characteristic and varies its stiffness scale
+    /// is built without repeating the passivity check.
+    checked: Vec<CheckedCharacteristic>,
 }
 
 fn invalid(
@@ -436,6 +443,15 @@ impl Study {
             .map_err(|e| invalid(path, "set", list_s(&file.set), e.to_string()))?;
         model_from_spec(&spec, &origins)
             .map_err(|e| invalid(path, "set", list_s(&file.set), e.to_string()))?;
+        let mut checked: Vec<CheckedCharacteristic> = Vec::new();
+        for z in spec.car_a.zones.zones.iter().chain(&spec.car_b.zones.zones) {
+            if !checked.iter().any(|c| c.spec() == &z.characteristic) {
+                // Unscaled; the base model above built them at its scales.
+                let c = CheckedCharacteristic::new(&z.characteristic, &z.name)
+                    .map_err(|e| invalid(path, "scenario", &z.name, e.to_string()))?;
+                checked.push(c);
+            }
+        }
         let b_zones = spec.car_b.zones.zones.len();
         let base_widths: Vec<f64> = spec.car_b.zones.zones.iter().map(|z| z.width_m).collect();
         let base_scales: Vec<f64> = spec
@@ -915,6 +931,7 @@ impl Study {
             hash,
             base_widths,
             base_scales,
+            checked,
         })
     }
 
@@ -980,7 +997,8 @@ impl Study {
     pub fn sample_model(&self, i: usize) -> Result<broadside_core::Model, String> {
         let (t, o) = self.sample_tree(i)?;
         let spec = spec_from_tree(&t, &o).map_err(|e| format!("invalid sample: {e}"))?;
-        model_from_spec(&spec, &o).map_err(|e| format!("invalid sample: {e}"))
+        model_from_spec_checked(&spec, &o, &self.checked)
+            .map_err(|e| format!("invalid sample: {e}"))
     }
 
     /// The value of `key` for sample values `row`: the factor's, else the base scenario's.

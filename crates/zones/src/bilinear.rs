@@ -2,7 +2,7 @@
 
 use crate::error::ZoneError;
 use crate::hysteresis::{Hysteresis, Memory};
-use crate::validate::{check_non_negative, check_passive, check_positive};
+use crate::validate::{Passivity, check_non_negative, check_passive, check_positive};
 
 /// An elastic-plastic spring: elastic with slope `k_load` up to the yield
 /// force, then hardening with slope `k_hard >= 0`; unloading (and reloading)
@@ -32,6 +32,18 @@ impl BilinearModel {
         k_hard_npm2: f64,
         k_unload_npm2: f64,
     ) -> Result<Self, ZoneError> {
+        let (k, f, h, u) = (k_load_npm2, yield_force_n, k_hard_npm2, k_unload_npm2);
+        Self::new_with(zone, k, f, h, u, Passivity::Check)
+    }
+
+    pub(crate) fn new_with(
+        zone: &str,
+        k_load_npm2: f64,
+        yield_force_n: f64,
+        k_hard_npm2: f64,
+        k_unload_npm2: f64,
+        passivity: Passivity,
+    ) -> Result<Self, ZoneError> {
         check_positive(zone, "k_load_npm2", k_load_npm2)?;
         check_positive(zone, "yield_force_n", yield_force_n)?;
         check_non_negative(zone, "k_hard_npm2", k_hard_npm2)?;
@@ -54,7 +66,9 @@ impl BilinearModel {
             k_unload: k_unload_npm2,
             p_yield: yield_force_n / k_load_npm2,
         };
-        check_passive(zone, &model, &[model.p_yield])?;
+        if passivity == Passivity::Check {
+            check_passive(zone, &model, &[model.p_yield])?;
+        }
         Ok(model)
     }
 

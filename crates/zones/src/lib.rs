@@ -100,5 +100,5 @@ pub use hysteresis::{Hysteresis, Memory};
 pub use model::{Zone, ZoneModel};
 pub use paper::{ElasticShare, P_MAX_M2, PaperModel};
 pub use series::{SPLIT_FORCE_TOL, Split, series_split};
-pub use spec::{CharacteristicSpec, ModelSpec};
+pub use spec::{CharacteristicSpec, CheckedCharacteristic, ModelSpec};
 pub use table::TabulatedModel;

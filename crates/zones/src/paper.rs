@@ -2,7 +2,7 @@
 
 use crate::error::ZoneError;
 use crate::hysteresis::{Hysteresis, Memory};
-use crate::validate::{check_finite, check_passive};
+use crate::validate::{Passivity, check_finite, check_passive};
 
 /// Upper bound of the deformation area over which a characteristic is
 /// validated [m^2]: no zone of a car reaches it (a 1.5 m deep zone 1.33 m
@@ -195,6 +195,24 @@ impl PaperModel {
         k3_npm2: f64,
         elastic_share: ElasticShare,
     ) -> Result<Self, ZoneError> {
+        Self::new_with(
+            zone,
+            k1_npm6,
+            k2_npm4,
+            k3_npm2,
+            elastic_share,
+            Passivity::Check,
+        )
+    }
+
+    pub(crate) fn new_with(
+        zone: &str,
+        k1_npm6: f64,
+        k2_npm4: f64,
+        k3_npm2: f64,
+        elastic_share: ElasticShare,
+        passivity: Passivity,
+    ) -> Result<Self, ZoneError> {
         check_finite(zone, "k1_npm6", k1_npm6)?;
         check_finite(zone, "k2_npm4", k2_npm4)?;
         check_finite(zone, "k3_npm2", k3_npm2)?;
@@ -225,7 +243,9 @@ impl PaperModel {
             ElasticShare::Ratio(_) => Vec::new(),
             ElasticShare::Table(t) => t.iter().map(|q| q[0]).collect(),
         };
-        check_passive(zone, &model, &knots)?;
+        if passivity == Passivity::Check {
+            check_passive(zone, &model, &knots)?;
+        }
         Ok(model)
     }
 

@@ -5,7 +5,7 @@ use crate::error::ZoneError;
 use crate::model::{Zone, ZoneModel};
 use crate::paper::{ElasticShare, PaperModel};
 use crate::table::TabulatedModel;
-use crate::validate::check_non_negative;
+use crate::validate::{Passivity, check_non_negative};
 
 /// A zone characteristic as written in a zone TOML file, unchecked
 /// (`[zone.characteristic]`). Tagged by `model`:
@@ -125,6 +125,10 @@ impl CharacteristicSpec {
     /// Validates the spec into the zone named `zone` (the name appears in
     /// every error).
     pub fn build(&self, zone: &str) -> Result<Zone, ZoneError> {
+        self.build_with(zone, Passivity::Check)
+    }
+
+    fn build_with(&self, zone: &str, passivity: Passivity) -> Result<Zone, ZoneError> {
         check_non_negative(zone, "damping_nspm", self.damping_nspm)?;
         let model: ZoneModel = match &self.model {
             ModelSpec::Paper {
@@ -132,22 +136,26 @@ impl CharacteristicSpec {
                 k2_npm4,
                 k3_npm2,
                 elastic_share,
-            } => PaperModel::new(zone, *k1_npm6, *k2_npm4, *k3_npm2, elastic_share.clone())?.into(),
+            } => {
+                let share = elastic_share.clone();
+                PaperModel::new_with(zone, *k1_npm6, *k2_npm4, *k3_npm2, share, passivity)?.into()
+            }
             ModelSpec::Table {
                 points,
                 elastic_share,
-            } => TabulatedModel::new(zone, points, elastic_share.clone())?.into(),
+            } => TabulatedModel::new_with(zone, points, elastic_share.clone(), passivity)?.into(),
             ModelSpec::Bilinear {
                 k_load_npm2,
                 yield_force_n,
                 k_hard_npm2,
                 k_unload_npm2,
-            } => BilinearModel::new(
+            } => BilinearModel::new_with(
                 zone,
                 *k_load_npm2,
                 *yield_force_n,
                 *k_hard_npm2,
                 *k_unload_npm2,
+                passivity,
             )?
             .into(),
         };
@@ -200,6 +208,38 @@ impl CharacteristicSpec {
             model,
             damping_nspm: self.damping_nspm,
         }
+    }
+}
+
+/// A characteristic that passed every check of
+/// [`CharacteristicSpec::build`]. Multiplying all its spring forces by one
+/// positive factor ([`CharacteristicSpec::scaled`]) keeps both passivity
+/// laws, since they compare the characteristic's forces and areas with each
+/// other and all of them scale alike; so [`build_scaled`](Self::build_scaled)
+/// builds a scaled copy without repeating the sampled passivity check, the
+/// dearest part of building a zone (240 memory values), while every other
+/// check still runs. A study builds one model per sample from a few
+/// characteristics at many stiffness scales.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckedCharacteristic(CharacteristicSpec);
+
+impl CheckedCharacteristic {
+    /// Check `spec` as [`CharacteristicSpec::build`] does (errors name
+    /// `zone`).
+    pub fn new(spec: &CharacteristicSpec, zone: &str) -> Result<Self, ZoneError> {
+        spec.build(zone)?;
+        Ok(CheckedCharacteristic(spec.clone()))
+    }
+
+    /// The characteristic that was checked.
+    pub fn spec(&self) -> &CharacteristicSpec {
+        &self.0
+    }
+
+    /// The zone `self.spec().scaled(scale).build(zone)` gives (the same
+    /// values, bit for bit), without the passivity check.
+    pub fn build_scaled(&self, zone: &str, scale: f64) -> Result<Zone, ZoneError> {
+        self.0.scaled(scale).build_with(zone, Passivity::Known)
     }
 }
 

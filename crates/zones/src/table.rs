@@ -3,7 +3,7 @@
 use crate::error::ZoneError;
 use crate::hysteresis::{Hysteresis, Memory};
 use crate::paper::{ElasticShare, parabola, parabola_memory, parabola_model_integral};
-use crate::validate::{check_finite, check_non_negative, check_passive};
+use crate::validate::{Passivity, check_finite, check_non_negative, check_passive};
 
 /// A loading envelope through measured force-deformation points: monotone
 /// cubic Hermite interpolation (Fritsch-Carlson) through `(0, 0)` and the
@@ -35,6 +35,15 @@ impl TabulatedModel {
         zone: &str,
         points: &[[f64; 2]],
         elastic_share: ElasticShare,
+    ) -> Result<Self, ZoneError> {
+        Self::new_with(zone, points, elastic_share, Passivity::Check)
+    }
+
+    pub(crate) fn new_with(
+        zone: &str,
+        points: &[[f64; 2]],
+        elastic_share: ElasticShare,
+        passivity: Passivity,
     ) -> Result<Self, ZoneError> {
         if points.len() < 2 {
             return Err(ZoneError::TableTooShort {
@@ -101,7 +110,9 @@ impl TabulatedModel {
             cum,
             share: elastic_share,
         };
-        check_passive(zone, &model, &knots)?;
+        if passivity == Passivity::Check {
+            check_passive(zone, &model, &knots)?;
+        }
         Ok(model)
     }
 

@@ -40,6 +40,15 @@ pub(crate) fn check_positive(zone: &str, key: &str, value: f64) -> Result<(), Zo
     Ok(())
 }
 
+/// Whether a constructor runs [`check_passive`]: `Known` only for a
+/// characteristic scaled from one that passed it (both laws compare one
+/// characteristic's forces and areas with each other, which all scale alike).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Passivity {
+    Check,
+    Known,
+}
+
 /// Points of the unloading branch checked against the envelope, as fractions
 /// of the way from `p_r` to `p_k` (dense near `p_k`, where a too-soft branch
 /// first rises above the envelope).

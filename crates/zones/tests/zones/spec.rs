@@ -1,6 +1,8 @@
 //! Zone TOML as written in the data files, and the viscous term.
 
-use broadside_zones::{CharacteristicSpec, ElasticShare, Hysteresis, ModelSpec, Zone};
+use broadside_zones::{
+    CharacteristicSpec, CheckedCharacteristic, ElasticShare, Hysteresis, ModelSpec, Zone,
+};
 
 fn parse(s: &str) -> Result<CharacteristicSpec, toml::de::Error> {
     toml::from_str(s)
@@ -140,6 +142,46 @@ fn scaled_multiplies_forces_keeps_deformations() {
             .build("z")
             .is_err()
     );
+}
+
+/// A checked characteristic builds its scaled copies exactly as the scaled
+/// spec builds (bit for bit), skipping only the passivity check; an active
+/// characteristic cannot become a checked one, and the other checks still
+/// refuse a bad scale.
+#[test]
+fn a_checked_characteristic_builds_scaled_copies_as_the_scaled_spec() {
+    let specs = [
+        CharacteristicSpec::paper(3.478e6, 1e4, 2.88e5, ElasticShare::Ratio(0.1)),
+        CharacteristicSpec::paper(
+            0.0,
+            0.0,
+            1e5,
+            ElasticShare::Table(vec![[0.05, 0.004], [0.3, 0.05]]),
+        ),
+        CharacteristicSpec::table(
+            vec![[0.1, 1e4], [0.2, 3e4], [0.4, 5e4]],
+            ElasticShare::Ratio(0.05),
+        ),
+        CharacteristicSpec::bilinear(1e6, 5e4, 1e5, 5e6),
+    ];
+    for spec in &specs {
+        let checked = CheckedCharacteristic::new(spec, "z").unwrap();
+        assert_eq!(checked.spec(), spec);
+        for s in [0.37, 1.0, 1.7, 12.5] {
+            assert_eq!(
+                checked.build_scaled("z", s).unwrap(),
+                spec.scaled(s).build("z").unwrap(),
+                "{spec:?} at scale {s}"
+            );
+        }
+        for s in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(checked.build_scaled("z", s).is_err(), "scale {s}");
+        }
+    }
+    // Active (the pure cubic unloads above its envelope at p_sp/p_k = 0.6).
+    let active = CharacteristicSpec::paper(1e6, 0.0, 0.0, ElasticShare::Ratio(0.6));
+    let e = CheckedCharacteristic::new(&active, "B3").unwrap_err();
+    assert!(e.to_string().contains("above the loading envelope"), "{e}");
 }
 
 #[test]
