@@ -17,6 +17,7 @@
 use std::collections::BTreeSet;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -458,7 +459,11 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
             message: format!("cannot start {threads} threads: {e}"),
         })?;
     let mut progress = Reporter::new(cfg.progress, n_pending, report.skipped, &study.file.name);
-    let (tx, rx) = mpsc::channel::<(usize, Result<Metrics, String>)>();
+    let (tx, rx) = mpsc::channel::<Vec<(usize, Result<Metrics, String>)>>();
+    // Finished and failed runs, counted by the workers; the main thread
+    // reads them for the progress a few times a second, instead of being
+    // woken for every run (on 2 cores each wake-up takes a worker's core).
+    let (finished, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let delay = cfg.delay_ms;
     let mut first_error: Option<RunError> = None;
     let t_run = Instant::now();
@@ -490,45 +495,58 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     std::thread::scope(|s| {
         let blocks = &blocks;
         let is_done = &is_done;
+        let (finished, failed) = (&finished, &failed);
         s.spawn(move || {
             pool.install(|| {
                 for (scan, _, _) in blocks {
                     let ids: Vec<usize> = scan.clone().filter(|&i| !is_done(i)).collect();
-                    ids.par_iter()
+                    let results: Vec<_> = ids
+                        .par_iter()
                         .with_max_len(1)
-                        .for_each_with(tx.clone(), |tx, &i| {
+                        .map(|&i| {
                             if delay > 0 {
                                 std::thread::sleep(Duration::from_millis(delay));
                             }
                             let r = run_sample(study, i);
-                            let _ = tx.send((i, r));
-                        });
+                            failed.fetch_add(usize::from(r.is_err()), Ordering::Relaxed);
+                            finished.fetch_add(1, Ordering::Relaxed);
+                            (i, r)
+                        })
+                        .collect();
+                    // The main thread has stopped (a chunk could not be
+                    // written): no more blocks.
+                    if tx.send(results).is_err() {
+                        break;
+                    }
                 }
             })
         });
         let mut block = 0;
-        let mut buffer: Vec<(usize, Result<Metrics, String>)> = Vec::with_capacity(chunk);
-        for (i, r) in rx {
-            let failed = r.is_err();
-            report.ran += 1;
-            report.failed_now += usize::from(failed);
-            progress.tick(failed);
-            if first_error.is_some() {
-                continue;
-            }
-            buffer.push((i, r));
-            if buffer.len() == blocks[block].2 {
-                let first = blocks[block].1;
-                block += 1;
-                let path = chunk_dir.join(format!("part-{first:010}.parquet"));
-                if let Err(e) = runs_table(study, std::mem::take(&mut buffer))
-                    .and_then(|t| Ok(t.write_parquet(&path)?))
-                {
-                    first_error = Some(e);
-                }
+        loop {
+            let got = rx.recv_timeout(Duration::from_millis(100));
+            progress.set(
+                finished.load(Ordering::Relaxed),
+                failed.load(Ordering::Relaxed),
+            );
+            let results = match got {
+                Ok(r) => r,
+                Err(mpsc::RecvTimeoutError::Timeout) => continue,
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            };
+            let first = blocks[block].1;
+            block += 1;
+            let path = chunk_dir.join(format!("part-{first:010}.parquet"));
+            if let Err(e) = runs_table(study, results).and_then(|t| Ok(t.write_parquet(&path)?)) {
+                first_error = Some(e);
+                break;
             }
         }
+        // Dropping the receiver stops the workers after their block.
+        drop(rx);
     });
+    report.ran = finished.into_inner();
+    report.failed_now = failed.into_inner();
+    progress.set(report.ran, report.failed_now);
     let run_secs = t_run.elapsed().as_secs_f64();
     release_free_memory();
     progress.finish();
@@ -698,13 +716,17 @@ impl Reporter {
         }
     }
 
-    fn tick(&mut self, failed: bool) {
-        self.done += 1;
-        self.failed += usize::from(failed);
+    /// `done` runs finished so far, `failed` of them failed.
+    fn set(&mut self, done: usize, failed: usize) {
+        if done == self.done && failed == self.failed {
+            return;
+        }
+        let more_failed = failed != self.failed;
+        (self.done, self.failed) = (done, failed);
         if let Some(b) = &self.bar {
-            b.inc(1);
-            if failed {
-                b.set_message(format!("{} failed", self.failed));
+            b.set_position(done as u64);
+            if more_failed {
+                b.set_message(format!("{failed} failed"));
             }
         } else if self.log
             && (self.last.elapsed() >= Duration::from_secs(2) || self.done == self.total)
