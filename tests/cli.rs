@@ -217,6 +217,22 @@ fn unknown_key_suggests_the_right_one() {
 }
 
 #[test]
+fn a_missing_file_is_named_with_the_reason_once() {
+    let dir = tmpdir("cli-missing-file");
+    for cmd in ["run", "study"] {
+        let o = broadside(&[cmd, "no-such-file.toml"], &dir);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{cmd}: expected failure");
+        assert!(err.contains("no-such-file.toml"), "{cmd}: {err}");
+        assert_eq!(
+            err.matches("No such file or directory").count(),
+            1,
+            "{cmd}: the reason once: {err}"
+        );
+    }
+}
+
+#[test]
 fn missing_key_is_named() {
     let d = broken("missing", "vehicles/tz1a.toml", |t| {
         t.replace("yaw_inertia_kgm2 = 2636.0", "")
