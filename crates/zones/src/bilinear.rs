@@ -66,9 +66,7 @@ impl BilinearModel {
             k_unload: k_unload_npm2,
             p_yield: yield_force_n / k_load_npm2,
         };
-        if passivity == Passivity::Check {
-            check_passive(zone, &model, &[model.p_yield])?;
-        }
+        check_passive(passivity, zone, &model, &[model.p_yield])?;
         Ok(model)
     }
 

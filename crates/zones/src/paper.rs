@@ -243,9 +243,7 @@ impl PaperModel {
             ElasticShare::Ratio(_) => Vec::new(),
             ElasticShare::Table(t) => t.iter().map(|q| q[0]).collect(),
         };
-        if passivity == Passivity::Check {
-            check_passive(zone, &model, &knots)?;
-        }
+        check_passive(passivity, zone, &model, &knots)?;
         Ok(model)
     }
 

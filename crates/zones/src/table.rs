@@ -110,9 +110,7 @@ impl TabulatedModel {
             cum,
             share: elastic_share,
         };
-        if passivity == Passivity::Check {
-            check_passive(zone, &model, &knots)?;
-        }
+        check_passive(passivity, zone, &model, &knots)?;
         Ok(model)
     }
 

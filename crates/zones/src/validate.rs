@@ -76,11 +76,17 @@ static P_K_GRID: std::sync::LazyLock<[f64; P_K_SAMPLES]> = std::sync::LazyLock::
 ///
 /// A sampled check, not a proof: a feature narrower than the grid can slip
 /// through.
+///
+/// With [`Passivity::Known`] nothing is checked.
 pub(crate) fn check_passive(
+    passivity: Passivity,
     zone: &str,
     model: &impl Hysteresis,
     knots: &[f64],
 ) -> Result<(), ZoneError> {
+    if passivity == Passivity::Known {
+        return Ok(());
+    }
     let mut grid: Vec<f64> = Vec::with_capacity(P_K_SAMPLES + 4 * knots.len());
     grid.extend_from_slice(&*P_K_GRID);
     for &k in knots {
