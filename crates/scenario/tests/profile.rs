@@ -373,13 +373,17 @@ fn halving_the_station_spacing_moves_no_metric_by_half_a_percent() {
         // between consecutive halvings from 4 cm to 2.5 mm, in % of the peak
         // (`broadside run SCENARIO --set contact.station_spacing_m=H`,
         // column occupant_intrusion_m):
-        //   tz1      0.47 0.24 0.22 0.04
-        //   tz2      0.96 0.50 0.17 0.10
-        //   fmvss214 1.29 0.65 0.16 0.11
-        //   camry    0.66 0.57 0.24 0.07
-        // Not monotone from one halving to the next (TZ1, the Camry), so the
-        // rate is asserted over two halvings: first order would divide the
-        // gap by 4 (measured 5-8); it must at least halve.
+        //   tz1      0.29 0.06 0.06 0.02
+        //   tz2      0.28 0.72 0.11 0.20
+        //   fmvss214 1.43 0.34 0.29 0.11
+        //   camry    0.66 0.60 0.23 0.05
+        // Not monotone from one halving to the next (TZ2 rises from 4/2 to
+        // 2/1 cm, TZ1 holds from 2/1 to 1/0.5 cm), so the rate is asserted
+        // over two halvings: first order would divide the gap by 4
+        // (measured 3-12); it must at least halve. What keeps it first
+        // order is in docs/model.md section 3b (a station's one memory
+        // where a step in B's crush, from A's material boundaries, stops
+        // inside it).
         let fine = |k: f64| {
             run(
                 &model(name, &[&format!("contact.station_spacing_m={}", h / k)]),

@@ -76,6 +76,9 @@ pub struct FaceProfile {
     pub stations: Vec<StationLaw>,
     /// Per zone: the first station and one past the last that cover it.
     pub zone_stations: Vec<(usize, usize)>,
+    /// Per zone: its span along the face, `(end, start)` [m] (footprint
+    /// frame, `end < start`).
+    pub zone_spans: Vec<(f64, f64)>,
 }
 
 impl FaceProfile {
@@ -170,6 +173,7 @@ impl FaceProfile {
             depths: zones.iter().map(|z| z.depth_m).collect(),
             stations,
             zone_stations,
+            zone_spans: zones.iter().map(|z| (z.end_m, z.start_m)).collect(),
         })
     }
 
@@ -242,6 +246,13 @@ pub struct Profile {
     b_cog_u: f64,
     /// B's stations at the hip and their weights (adding up to 1).
     pub hip: Vec<(usize, f64)>,
+    /// The window the hip reads, `(lo, hi, covered)` [m] (footprint frame u;
+    /// `covered` the part of it on B's face), or None for a hip of length 0
+    /// (read between the two stations bracketing it). Over the window, the
+    /// intrusion is the columns' crush where each lies, so that a step in
+    /// B's crush crossing one of the window's end stations moves the
+    /// reading as it crosses, not by the station's average.
+    hip_window: Option<(f64, f64, f64)>,
     /// The boundaries between different materials along A's front.
     a_bounds: Vec<ABound>,
     /// A's zones' ends along its front, as fractions of its length from its
@@ -283,6 +294,11 @@ impl Profile {
                 format!("a length in [0, {side}] m (0 up to the length of car B's zones)"),
             ));
         }
+        let hip_window = (hip_length > 0.0).then(|| {
+            let (lo, hi) = (hip_u - 0.5 * hip_length, hip_u + 0.5 * hip_length);
+            let face_lo = pb.start_m - pb.len() as f64 * pb.h_m;
+            (lo, hi, hi.min(pb.start_m) - lo.max(face_lo))
+        });
         let hip = hip_stations(&pb, hip_u, hip_length).ok_or_else(|| {
             SpecError::new(
                 "occupant.hip_u_m",
@@ -325,6 +341,7 @@ impl Profile {
             b_sign,
             b_cog_u: b.cog.x,
             hip,
+            hip_window,
             a_bounds,
             a_zone_ends,
             rigid_b: false,
@@ -611,6 +628,11 @@ pub(crate) fn eval(
     let edge = Edge::new(p, rel);
     let range = edge.as_ref().map_or((0, 0), |e| e.range(b));
     s.range = range;
+    // B's zones: the integral of crush over each, the stations at rest
+    // contributing their permanent sets (kept per zone by the memory), the
+    // columns facing A what they carry beyond them where they lie.
+    out.zone_p_b.copy_from_slice(&mem.rest_b);
+    let (mut hip_excess, mut hip_excess_dot) = (0.0, 0.0);
     let mut guess = None;
     for k in range.0..range.1 {
         let law = &b.stations[k];
@@ -635,6 +657,15 @@ pub(crate) fn eval(
                     let (zb, w) = (law.zones[i], law.frac[i]);
                     dy[idx::Q_ZONES + na_zones + zb] += to_b * w;
                     out.zone_force_b[zb] += c.f_n * w;
+                    let (lo, hi) = b.zone_spans[zb];
+                    let (area, rate) = c.excess_over(lo, hi);
+                    out.zone_p_b[zb] += area;
+                    out.zone_rate_b[zb] += rate;
+                }
+                if let Some((lo, hi, covered)) = p.hip_window {
+                    let (e, r) = c.excess_over(lo, hi);
+                    hip_excess += e / covered;
+                    hip_excess_dot += r / covered;
                 }
                 dy[idx::Q_VISC] += (c.f_n - c.f_s) * c.v_close;
                 dy[idx::Q_FRICTION] += -fric * c.v_t;
@@ -667,27 +698,16 @@ pub(crate) fn eval(
     } else {
         Vec2::ZERO
     };
-    // B's zones: the integral of crush over each, the stations at rest
-    // contributing their permanent sets (kept per zone by the memory), those
-    // facing A what they carry beyond them; and how the largest crush of
-    // each station facing A grows.
+    // How the largest crush of each station facing A grows.
     let off = crate::state::peaks_offset(m);
-    out.zone_p_b.copy_from_slice(&mem.rest_b);
     for k in range.0..range.1 {
-        let law = &b.stations[k];
-        let rest = pk.b_rest(b, k);
         if !s.loaded[k] {
-            s.c_b[k] = rest;
+            s.c_b[k] = pk.b_rest(b, k);
             s.rate_b[k] = 0.0;
             continue;
         }
         if !mem.envelope_only {
             dy[off + k] = peak_rate(s.c_peak[k], s.rate_peak[k], pb[k]);
-        }
-        for i in 0..law.n {
-            let w = law.frac[i] * b.h_m;
-            out.zone_p_b[law.zones[i]] += (s.c_b[k] - rest) * w;
-            out.zone_rate_b[law.zones[i]] += s.rate_b[k] * w;
         }
     }
     let at_b = |k: usize| {
@@ -698,10 +718,19 @@ pub(crate) fn eval(
         }
     };
     let (mut delta, mut delta_dot) = (0.0, 0.0);
-    for &(k, w) in &p.hip {
-        let (c, r) = at_b(k);
-        delta += w * c;
-        delta_dot += w * r;
+    if p.hip_window.is_some() {
+        // Over the window: the stations' permanent sets, and the columns'
+        // crush beyond them where they lie.
+        (delta, delta_dot) = (hip_excess, hip_excess_dot);
+        for &(k, w) in &p.hip {
+            delta += w * pk.b_rest(b, k);
+        }
+    } else {
+        for &(k, w) in &p.hip {
+            let (c, r) = at_b(k);
+            delta += w * c;
+            delta_dot += w * r;
+        }
     }
     out.delta = delta;
     out.delta_dot = delta_dot;
@@ -902,7 +931,8 @@ pub(crate) fn zone_area_b(
 ) -> f64 {
     let b = &p.b;
     let (k0, k1) = b.zone_stations[j];
-    let mut area = 0.0;
+    let (lo, hi) = b.zone_spans[j];
+    let (mut rest, mut excess) = (0.0, 0.0);
     sweep(
         m,
         p,
@@ -911,18 +941,17 @@ pub(crate) fn zone_area_b(
         mem,
         s,
         k0..k1,
-        |k, st, pk| {
-            let c = st.map_or_else(|| pk.b_rest(b, k), |st| st.c_b);
+        |k, _, pk| {
             let law = &b.stations[k];
             for i in 0..law.n {
                 if law.zones[i] == j {
-                    area += c * law.frac[i] * b.h_m;
+                    rest += pk.b_rest(b, k) * law.frac[i] * b.h_m;
                 }
             }
         },
-        |_| {},
+        |c| excess += c.excess_over(lo, hi).0,
     );
-    area
+    rest + excess
 }
 
 /// The intrusion at the occupant station [m] from the hip's stations only.
@@ -934,8 +963,9 @@ pub(crate) fn station_intrusion_at(
     mem: &ProfileMemory,
     s: &Scratch,
 ) -> f64 {
-    let mut delta = 0.0;
+    let (mut delta, mut excess) = (0.0, 0.0);
     let mut w_of = p.hip.iter();
+    let window = p.hip_window;
     sweep(
         m,
         p,
@@ -946,11 +976,19 @@ pub(crate) fn station_intrusion_at(
         p.hip.iter().map(|h| h.0),
         |k, st, pk| {
             let w = w_of.next().map_or(0.0, |h| h.1);
-            delta += w * st.map_or_else(|| pk.b_rest(&p.b, k), |st| st.c_b);
+            let rest = pk.b_rest(&p.b, k);
+            delta += w * match window {
+                Some(_) => rest,
+                None => st.map_or(rest, |st| st.c_b),
+            };
         },
-        |_| {},
+        |c| {
+            if let Some((lo, hi, covered)) = window {
+                excess += c.excess_over(lo, hi).0 / covered;
+            }
+        },
     );
-    delta
+    delta + excess
 }
 
 /// Commits the stations' memory after an accepted step (`s` the full

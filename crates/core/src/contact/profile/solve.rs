@@ -284,6 +284,13 @@ pub(super) struct Column {
     /// Its width along B's face [m] and that width's rate [m/s].
     pub width: f64,
     pub width_dot: f64,
+    /// Its ends along B's face (footprint frame u) [m] and their rates [m/s].
+    pub lo: f64,
+    pub hi: f64,
+    pub lo_dot: f64,
+    pub hi_dot: f64,
+    /// The permanent set of its B station [m].
+    pub rest_b: f64,
     /// Crush of B and of A there [m], B's crush rate [m/s].
     pub c_b: f64,
     pub c_a: f64,
@@ -303,6 +310,36 @@ pub(super) struct Column {
     pub share_b: f64,
     /// A's share `c_A / d` [-].
     pub frac: f64,
+}
+
+impl Column {
+    /// B's crush beyond its station's permanent set, integrated over the
+    /// part of the column inside `[a, b]` (fixed on B's face) [m^2], and
+    /// the rate of that integral [m^2/s]: the column's crush times the
+    /// overlap, whose ends move with the column's where they are its own.
+    /// Over a whole station, its columns add up to its crush over its
+    /// width; over part of it, they place its crush where it lies (a step
+    /// in B's crush, where a boundary between A's materials crosses the
+    /// station, on its side of the part), where the station's average
+    /// would spread it over the station.
+    #[inline]
+    pub fn excess_over(&self, a: f64, b: f64) -> (f64, f64) {
+        let (hi, hi_dot) = if self.hi < b {
+            (self.hi, self.hi_dot)
+        } else {
+            (b, 0.0)
+        };
+        let (lo, lo_dot) = if self.lo > a {
+            (self.lo, self.lo_dot)
+        } else {
+            (a, 0.0)
+        };
+        if hi <= lo {
+            return (0.0, 0.0);
+        }
+        let (len, ex) = (hi - lo, self.c_b - self.rest_b);
+        (ex * len, self.rate_b * len + ex * (hi_dot - lo_dot))
+    }
 }
 
 /// A first guess for a station's split: B's crush `c_b` [m] where the
@@ -529,6 +566,11 @@ fn column(
     Some(Column {
         width,
         width_dot: hi_dot - lo_dot,
+        lo,
+        hi,
+        lo_dot,
+        hi_dot,
+        rest_b,
         c_b: at.c_b,
         c_a: at.c_a,
         rate_b: at.rate_b,
