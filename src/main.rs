@@ -68,6 +68,7 @@ enum Cmd {
 }
 
 fn main() {
+    restore_sigpipe();
     let cli = Cli::parse();
     let result = match cli.cmd {
         Cmd::Run(a) => run::run(&a),
@@ -113,4 +114,16 @@ pub fn load(a: &ScenarioArgs) -> Result<(broadside_scenario::Scenario, broadside
 pub fn create_dir(dir: &std::path::Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output folder {}", dir.display()))
+}
+
+/// Rust ignores SIGPIPE, so a print to a closed pipe (`broadside run ... |
+/// head`) fails, and `println!` panics on it. The default action ends the
+/// process quietly instead, as it does any Unix filter's.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in main, before any thread exists; it only
+    // resets one signal's disposition to the system default.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
 }

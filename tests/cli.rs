@@ -156,6 +156,34 @@ fn run_writes_the_profile_table_under_the_profile_model_only() {
 }
 
 #[test]
+fn a_closed_pipe_ends_a_run_quietly() {
+    // `broadside run ... | head`: the reader is gone before the summary is
+    // printed. Without SIGPIPE's default action, println! panics (exit 101).
+    let out = tmpdir("pipe");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_broadside"))
+        .args([
+            "run",
+            "data/scenarios/tz1.toml",
+            "--no-charts",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run broadside");
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("wait for broadside");
+    let err = stderr(&o);
+    assert!(
+        !err.contains("panicked") && o.status.code() != Some(101),
+        "status {:?}: {err}",
+        o.status
+    );
+}
+
+#[test]
 fn no_hip_impact_is_a_null_not_a_zero() {
     let out = tmpdir("nohit");
     let o = broadside(
