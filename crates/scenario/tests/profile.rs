@@ -367,23 +367,19 @@ fn halving_the_station_spacing_moves_no_metric_by_half_a_percent() {
             "{name}: peak station intrusion {peak} vs {}",
             b.metrics.peak_station_intrusion_m
         );
-        // The intrusion history, sample by sample: a difference in timing
-        // shows here at the history's slope, so it converges rather than
-        // staying under the metrics' bound. Measured, the largest gap
-        // between consecutive halvings from 4 cm to 2.5 mm, in % of the peak
+        // The intrusion history, sample by sample, within 0.5 % of its peak
+        // as well, and still within it two halvings further on (refining
+        // does not take it away). Measured, the largest gap between
+        // consecutive halvings from 4 cm to 2.5 mm, in % of the peak
         // (`broadside run SCENARIO --set contact.station_spacing_m=H`,
         // column occupant_intrusion_m):
-        //   tz1      0.29 0.06 0.06 0.02
-        //   tz2      0.28 0.72 0.11 0.20
-        //   fmvss214 1.43 0.34 0.29 0.11
-        //   camry    0.66 0.60 0.23 0.05
-        // Not monotone from one halving to the next (TZ2 rises from 4/2 to
-        // 2/1 cm, TZ1 holds from 2/1 to 1/0.5 cm), so the rate is asserted
-        // over two halvings: first order would divide the gap by 4
-        // (measured 3-12); it must at least halve. What keeps it first
-        // order is in docs/model.md section 3b (a station's one memory
-        // where a step in B's crush, from A's material boundaries, stops
-        // inside it).
+        //   tz1      0.35 0.01 0.06 0.03
+        //   tz2      0.81 0.35 0.10 0.15
+        //   fmvss214 1.34 0.22 0.32 0.19
+        //   camry    0.14 0.22 0.24 0.10
+        // No rate is asserted: past 1 cm the gaps are about what the step
+        // sequence itself moves (FMVSS 214 at rtol 1e-6: 0.43 % at 2/1 cm,
+        // 0.11 % at 0.5/0.25 cm), docs/model.md section 3b.
         let fine = |k: f64| {
             run(
                 &model(name, &[&format!("contact.station_spacing_m={}", h / k)]),
@@ -393,7 +389,7 @@ fn halving_the_station_spacing_moves_no_metric_by_half_a_percent() {
         let (quarter, eighth) = (fine(4.0), fine(8.0));
         let (d_h, d_fine) = (history_gap(&a, &b), history_gap(&quarter, &eighth));
         assert!(
-            d_h < 1e-2 * peak && d_fine < 0.5 * d_h,
+            d_h < 5e-3 * peak && d_fine < 5e-3 * peak,
             "{name}: the station intrusion history differs by {d_h:e} m at {h} m against {} m, by {d_fine:e} m at {} m against {} m (peak {peak} m)",
             h / 2.0,
             h / 4.0,

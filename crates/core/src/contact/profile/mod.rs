@@ -505,6 +505,15 @@ impl<'a> Peaks<'a> {
     }
 }
 
+/// A's crush facing one column of a B station: A's zone there, its crush
+/// \[m\] and its rate for A's material [m/s].
+#[derive(Clone, Copy, Debug, Default)]
+struct AFacing {
+    zone: usize,
+    c: f64,
+    rate: f64,
+}
+
 /// What an evaluation finds at each B station, and A's crush at its
 /// stations.
 #[derive(Clone, Debug)]
@@ -521,6 +530,11 @@ pub(crate) struct Scratch {
     rate_b: Vec<f64>,
     c_a_at: Vec<f64>,
     rate_a_at: Vec<f64>,
+    /// Per B station: A's crush and its rate facing each of its columns,
+    /// with A's zone there (up to three, one per material of A facing it),
+    /// and how many.
+    a_cols: Vec<[AFacing; 3]>,
+    n_a_cols: Vec<u8>,
     frac: Vec<f64>,
     /// Per A station: its crush [m] and the crush rate of its material [m/s].
     c_a: Vec<f64>,
@@ -539,6 +553,8 @@ impl Scratch {
             rate_b: vec![0.0; nb],
             c_a_at: vec![0.0; nb],
             rate_a_at: vec![0.0; nb],
+            a_cols: vec![[AFacing::default(); 3]; nb],
+            n_a_cols: vec![0; nb],
             frac: vec![f64::NAN; nb],
             c_a: vec![0.0; na],
             rate_a: vec![0.0; na],
@@ -636,8 +652,18 @@ pub(crate) fn eval(
     let mut guess = None;
     for k in range.0..range.1 {
         let law = &b.stations[k];
+        s.n_a_cols[k] = 0;
+        let (a_cols, n_a_cols) = (&mut s.a_cols[k], &mut s.n_a_cols[k]);
         let solved = edge.as_ref().and_then(|e| {
             solve::station(p, e, &pk, &mem.hints, rel, k, guess, |c| {
+                if (*n_a_cols as usize) < a_cols.len() {
+                    a_cols[*n_a_cols as usize] = AFacing {
+                        zone: c.a_zone,
+                        c: c.c_a,
+                        rate: c.d_dot - c.rate_b,
+                    };
+                    *n_a_cols += 1;
+                }
                 let fric = friction(m, c.f_n, c.v_t);
                 let f = Vec2::new(fric, p.b_sign * c.f_n);
                 res.force = res.force + f;
@@ -768,6 +794,14 @@ pub(crate) fn eval(
 /// (each station's own permanent set where nothing presses on it), and its
 /// rate for A's material: the rate at the facing point of B's face, plus
 /// the crush's gradient along B's face times the point's sliding speed.
+///
+/// Each A station reads only its own material's crush: from the columns
+/// of those B stations that faced A's zone of the station (the larger
+/// part of it, for one straddling a boundary), a B station facing only
+/// another zone of A giving way to its neighbour. Across a boundary
+/// between A's materials the crush steps, and read through the step, as
+/// the cars slide, its gradient would give the station a rate (and a
+/// loading flag) of the other material's.
 fn a_profile(p: &Profile, edge: Option<&Edge>, pk: &Peaks, s: &mut Scratch) {
     let (a, b) = (&p.a, &p.b);
     let (k0, k1) = s.range;
@@ -783,14 +817,38 @@ fn a_profile(p: &Profile, edge: Option<&Edge>, pk: &Peaks, s: &mut Scratch) {
         let kappa = (b.start_m - at) / b.h_m - 0.5;
         let kf = kappa.floor();
         let tau = kappa - kf;
-        let value = |k: f64| {
+        let law = &a.stations[i];
+        let zone = if law.n == 2 && law.frac[1] > law.frac[0] {
+            law.zones[1]
+        } else {
+            law.zones[0]
+        };
+        // At rest (None), facing the zone (Some(Some)), or only other zones.
+        let facing = |k: f64| -> Option<Option<(f64, f64)>> {
+            let inside = k >= k0 as f64 && k < k1 as f64 && s.loaded[k as usize];
+            inside.then(|| {
+                let k = k as usize;
+                s.a_cols[k][..s.n_a_cols[k] as usize]
+                    .iter()
+                    .find(|f| f.zone == zone)
+                    .map(|f| (f.c, f.rate))
+            })
+        };
+        let average = |k: f64| {
             if k >= k0 as f64 && k < k1 as f64 && s.loaded[k as usize] {
                 (s.c_a_at[k as usize], s.rate_a_at[k as usize])
             } else {
                 (rest, 0.0)
             }
         };
-        let ((c0, r0), (c1, r1)) = (value(kf), value(kf + 1.0));
+        let at_rest = (rest, 0.0);
+        let ((c0, r0), (c1, r1)) = match (facing(kf), facing(kf + 1.0)) {
+            (Some(Some(v0)), Some(Some(v1))) => (v0, v1),
+            (Some(Some(v)), Some(None)) | (Some(None), Some(Some(v))) => (v, v),
+            (Some(Some(v)), None) => (v, at_rest),
+            (None, Some(Some(v))) => (at_rest, v),
+            _ => (average(kf), average(kf + 1.0)),
+        };
         let c = (1.0 - tau) * c0 + tau * c1;
         if c <= rest {
             s.c_a[i] = rest;
