@@ -4,6 +4,7 @@ use crate::{ScenarioArgs, create_dir, load};
 use anyhow::{Context, Result};
 use broadside_core::spec::ContactModelKind;
 use broadside_core::{RunOptions, simulate};
+use broadside_frames::summary::Struck;
 use broadside_scenario::bench::{Timing, time_side_by_side};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -50,7 +51,15 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let resolved = serde_json::to_string_pretty(&sc.spec)?;
     broadside_frames::write_atomic(&out.join("scenario.json"), resolved.as_bytes())?;
     println!("{}: {}", sc.spec.name, sc.spec.description);
-    print!("{}", broadside_frames::summary::run_summary(&run.metrics));
+    let struck = if model.barrier.is_some() {
+        Struck::Barrier
+    } else {
+        Struck::Car
+    };
+    print!(
+        "{}",
+        broadside_frames::summary::run_summary(&run.metrics, struck)
+    );
     println!(
         "wrote {} ({} rows), {}metrics.json, scenario.json; {} steps, {} RHS evaluations, {:.2} ms",
         out.join("history.parquet").display(),

@@ -1,7 +1,8 @@
 //! The summary `broadside run` prints: every scalar metric of
 //! [`SCALARS`], a table of the [`ZONE_SCALARS`] of car B's zones, the
 //! warnings. It comes from the same definitions as `metrics.json` and the
-//! metric columns of `runs.parquet`.
+//! metric columns of `runs.parquet`. A run against a rigid barrier has no
+//! car B: its summary leaves out what only car B has.
 
 use std::fmt::Write as _;
 
@@ -40,10 +41,36 @@ fn absent(d: &Scalar, m: &Metrics) -> &'static str {
     }
 }
 
-/// The summary of a run's metrics.
-pub fn run_summary(m: &Metrics) -> String {
+/// What car A struck.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Struck {
+    /// Car B.
+    Car,
+    /// A rigid barrier (`[barrier]` in the scenario).
+    Barrier,
+}
+
+/// The metrics only a struck car has (its occupant, its zones, its
+/// delta-V), left out of a barrier run's summary.
+pub const CAR_B_ONLY: &[&str] = &[
+    "hip_impact_velocity_mps",
+    "hip_impact_time_s",
+    "time_to_200mm_s",
+    "max_zone_time_to_200mm_s",
+    "delta_v_b_mps",
+    "peak_station_intrusion_m",
+    "depth_reached",
+    "hip_impact_v_def_mps",
+    "hip_impact_v_dum_mps",
+];
+
+/// The summary of a run's metrics; `struck`: what car A struck.
+pub fn run_summary(m: &Metrics, struck: Struck) -> String {
     let mut s = String::new();
     for d in SCALARS {
+        if struck == Struck::Barrier && CAR_B_ONLY.contains(&d.name) {
+            continue;
+        }
         let value = match d.get {
             Get::F64(g) => g(m).map_or_else(
                 || absent(d, m).to_string(),
@@ -54,6 +81,17 @@ pub fn run_summary(m: &Metrics) -> String {
             Get::U64(g) => g(m).to_string(),
         };
         let _ = writeln!(s, "{:<LABEL$}{value}", d.label);
+    }
+    if struck == Struck::Barrier {
+        let _ = writeln!(
+            s,
+            "{:<LABEL$}a rigid barrier (its load-cell columns' forces: barrier_column<j>_force_n in history.parquet)",
+            "struck"
+        );
+        for w in &m.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
+        return s;
     }
     let _ = writeln!(s, "zones of car B:");
     for (j, z) in m.zones.iter().enumerate() {
@@ -96,7 +134,7 @@ mod tests {
         let model =
             Model::from_spec(&test_models::linear_central(1000.0, 1200.0, 2.0e6, 10.0)).unwrap();
         let m = simulate(&model, RunOptions::default()).unwrap().metrics;
-        let text = run_summary(&m);
+        let text = run_summary(&m, Struck::Car);
         for d in SCALARS {
             assert!(
                 text.lines().any(|l| l.starts_with(d.label)),
@@ -115,5 +153,36 @@ mod tests {
         assert_eq!(cells[0], format!("{:.3}", m.zones[0].peak_intrusion_m));
         let dv = format!("{:.2} km/h", m.delta_v_a_mps * 3.6);
         assert!(text.contains(&dv), "{dv} not in\n{text}");
+    }
+
+    #[test]
+    fn a_barrier_runs_summary_leaves_out_what_only_car_b_has() {
+        for name in CAR_B_ONLY {
+            assert!(
+                SCALARS.iter().any(|d| d.name == *name),
+                "{name} is no metric"
+            );
+        }
+        let spec = test_models::linear_barrier(
+            1200.0,
+            2.0e6,
+            10.0,
+            broadside_core::spec::ContactModelKind::Profile,
+        );
+        let m = simulate(&Model::from_spec(&spec).unwrap(), RunOptions::default())
+            .unwrap()
+            .metrics;
+        let text = run_summary(&m, Struck::Barrier);
+        for d in SCALARS {
+            let listed = text.lines().any(|l| l.starts_with(d.label));
+            assert_eq!(
+                listed,
+                !CAR_B_ONLY.contains(&d.name),
+                "{}: listed {listed}:\n{text}",
+                d.name
+            );
+        }
+        assert!(!text.contains("zones of car B"), "{text}");
+        assert!(text.contains("a rigid barrier"), "{text}");
     }
 }
