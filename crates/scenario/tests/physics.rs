@@ -440,9 +440,12 @@ mod profile {
         // another order): its results differ by the memory's step
         // dependence, which the tolerance sets (see the tolerance test
         // below), not by the 1e-6 of a model whose memory changes only at
-        // events. At rtol 1e-6 the largest difference measured is 6.5e-3
-        // (B4's energy, whose split from A's follows the stations' crush
-        // rates); the motion's metrics agree to 3e-3.
+        // events. At rtol 1e-6 the largest difference measured is 9.9e-4
+        // (B7's energy, whose split from A's follows the stations' crush
+        // rates); the motion's metrics agree to 3.6e-4 (the kinetic energy
+        // lost), the hip impact to 2e-14 (`broadside run
+        // data/scenarios/tz1.toml` with and without the mirror's --set
+        // below, at these tolerances).
         super::mirrored_impact_gives_the_same_metrics(
             TZ1,
             [
@@ -450,7 +453,7 @@ mod profile {
                 "solver.atol=1e-8",
                 "solver.end_after_contact_s=0",
             ],
-            1e-2,
+            2e-3,
         );
     }
 
