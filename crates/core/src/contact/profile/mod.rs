@@ -1090,11 +1090,10 @@ pub(crate) fn commit(
             // under an inclined front, kept at its deepest point, also
             // reads its shallower part on the unloading branch from there
             // (relative 1e-5 of the derivative in the core's tests); to
-            // evaluate again there was tried, at every step of the contact
-            // (TZ1: fewer instructions, 59.3 M against 62.1 M a run), and
-            // it moved the peak intrusion of TZ1's B2 at 60 km/h from
-            // 0.202 m to 0.242 m (0.191 m at 1 cm, 0.187 m at 0.5 cm), the
-            // zone A's corner sweeps: open in docs/model.md.
+            // evaluate again there was tried on an earlier revision, and it
+            // moved the peak intrusion of TZ1's B2 at 60 km/h from 0.202 m
+            // to 0.242 m (0.194 m at 1 cm, 0.187 m at 0.5 cm), the zone A's
+            // corner sweeps: open in docs/model.md.
             changed |= inside && peak > s.c_peak[k] * (1.0 + tiny);
         }
         // The observer starts the next step from what was committed.
