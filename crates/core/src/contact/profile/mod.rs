@@ -177,34 +177,47 @@ impl FaceProfile {
         })
     }
 
-    /// Station `k`'s force per unit width [N/m] and its slope [N/m^2] at crush `c` [m].
+    /// Station `k`'s law with memory `mem`: its force per unit width [N/m]
+    /// and slope [N/m^2] at a crush [m]. The station's zones and memories
+    /// are looked up once, for a solver that evaluates the law many times.
     #[inline]
-    fn law(&self, k: usize, c: f64, mem: &StationMemory) -> (f64, f64) {
+    fn law<'a>(&'a self, k: usize, mem: &'a StationMemory) -> impl Fn(f64) -> (f64, f64) + 'a {
         let st = &self.stations[k];
-        let (f0, s0) = self.laws[st.zones[0]].force_slope(c, &mem.comps[0]);
-        if st.n == 1 {
-            return (f0, s0);
+        let (law0, mem0) = (&self.laws[st.zones[0]], &mem.comps[0]);
+        let second = (st.n == 2).then(|| (&self.laws[st.zones[1]], &mem.comps[1], st.frac));
+        move |c| {
+            let (f0, s0) = law0.force_slope(c, mem0);
+            let Some((law1, mem1, frac)) = second else {
+                return (f0, s0);
+            };
+            let (f1, s1) = law1.force_slope(c, mem1);
+            (frac[0] * f0 + frac[1] * f1, frac[0] * s0 + frac[1] * s1)
         }
-        let (f1, s1) = self.laws[st.zones[1]].force_slope(c, &mem.comps[1]);
-        (
-            st.frac[0] * f0 + st.frac[1] * f1,
-            st.frac[0] * s0 + st.frac[1] * s1,
-        )
     }
 
     /// Which component of station `k`'s law is zone `z`, if any.
     #[inline]
     fn component(&self, k: usize, z: usize) -> Option<usize> {
         let st = &self.stations[k];
-        (0..st.n).find(|&q| st.zones[q] == z)
+        if st.zones[0] == z {
+            Some(0)
+        } else if st.n == 2 && st.zones[1] == z {
+            Some(1)
+        } else {
+            None
+        }
     }
 
     /// Component `q` of station `k`'s law alone (its zone's law, not
-    /// weighted by its share of the station): force per unit width [N/m]
-    /// and slope at crush `c` [m].
+    /// weighted by its share of the station) and its memory in `mem`.
     #[inline]
-    fn component_law(&self, k: usize, q: usize, c: f64, mem: &StationMemory) -> (f64, f64) {
-        self.laws[self.stations[k].zones[q]].force_slope(c, &mem.comps[q])
+    fn component_law<'a>(
+        &'a self,
+        k: usize,
+        q: usize,
+        mem: &'a StationMemory,
+    ) -> (&'a PerWidth, &'a Memory) {
+        (&self.laws[self.stations[k].zones[q]], &mem.comps[q])
     }
 
     /// Station `k`'s memory after reaching crush `c` [m].

@@ -14,7 +14,7 @@
 use super::{FaceProfile, Peaks, Profile, StationMemory};
 use crate::contact::Relative;
 use crate::geometry::Vec2;
-use broadside_zones::{Split, Zone, series_solve};
+use broadside_zones::{Hysteresis, Memory, PerWidth, Split, Zone, series_solve};
 
 /// The most zone ends of A's front an evaluation keeps (its zones' count).
 const MAX_ZONES: usize = 16;
@@ -191,8 +191,9 @@ struct AMaterial<'a> {
     /// The component of each station's law that is the zone.
     q0: usize,
     q1: usize,
-    m0: &'a StationMemory,
-    m1: &'a StationMemory,
+    /// The two stations' laws of the zone and their memories.
+    law0: (&'a PerWidth, &'a Memory),
+    law1: (&'a PerWidth, &'a Memory),
     /// Whether one evaluation serves both (t = 0, or the same memory).
     one: bool,
     /// The crush at and below which the point carries no force [m].
@@ -237,8 +238,8 @@ impl<'a> AMaterial<'a> {
             t,
             q0,
             q1,
-            m0,
-            m1,
+            law0: face.component_law(i0, q0, m0),
+            law1: face.component_law(i1, q1, m1),
             one,
             c_r,
         }
@@ -247,11 +248,11 @@ impl<'a> AMaterial<'a> {
     /// Force per unit width [N/m] and slope at crush `c` [m].
     #[inline]
     fn law(&self, c: f64) -> (f64, f64) {
-        let (f0, s0) = self.face.component_law(self.i0, self.q0, c, self.m0);
+        let (f0, s0) = self.law0.0.force_slope(c, self.law0.1);
         if self.one {
             return (f0, s0);
         }
-        let (f1, s1) = self.face.component_law(self.i1, self.q1, c, self.m1);
+        let (f1, s1) = self.law1.0.force_slope(c, self.law1.1);
         let t = self.t;
         ((1.0 - t) * f0 + t * f1, (1.0 - t) * s0 + t * s1)
     }
@@ -263,8 +264,7 @@ impl<'a> AMaterial<'a> {
         if self.one {
             return 0.0;
         }
-        self.face.component_law(self.i1, self.q1, c, self.m1).0
-            - self.face.component_law(self.i0, self.q0, c, self.m0).0
+        self.law1.0.force_slope(c, self.law1.1).0 - self.law0.0.force_slope(c, self.law0.1).0
     }
 
     /// The zone of A this point belongs to (for the zones' forces and energies).
@@ -414,8 +414,12 @@ fn spans(p: &Profile, edge: &Edge, k: usize, out: &mut [Span; 3]) -> usize {
         return 0;
     }
     let (mut n, mut from, mut from_dot) = (0, lo, lo_dot);
+    // The cuts ascend along B's face: past `hi`, none is left to cut at.
     for &(s, s_dot, low, _) in &edge.cuts[..edge.n_cuts] {
-        if s > lo && s < hi && n < 2 {
+        if s >= hi || n == 2 {
+            break;
+        }
+        if s > lo {
             out[n] = (from, s, from_dot, s_dot, low);
             n += 1;
             (from, from_dot) = (s, s_dot);
@@ -649,7 +653,7 @@ fn point(
                 (j * f, j * s)
             },
             mat.c_r,
-            |c| b.law(k, c, mb),
+            b.law(k, mb),
             rest_b,
             d,
             hint,
