@@ -59,6 +59,17 @@ pub struct StationLaw {
     pub damping: f64,
 }
 
+impl StationLaw {
+    /// Its zone, or for a station straddling two, the one covering more of it.
+    fn main_zone(&self) -> usize {
+        if self.n == 2 && self.frac[1] > self.frac[0] {
+            self.zones[1]
+        } else {
+            self.zones[0]
+        }
+    }
+}
+
 /// One face as a row of stations.
 #[derive(Clone, Debug)]
 pub struct FaceProfile {
@@ -527,6 +538,27 @@ struct AFacing {
     rate: f64,
 }
 
+/// What a B station shows one of A's zones: nothing (it carries no load,
+/// or lies off the face), A's crush and rate in a column facing the zone,
+/// or only columns facing other zones (with the station's average over
+/// them).
+#[derive(Clone, Copy, Debug)]
+enum ASeen {
+    Rest,
+    Zone((f64, f64)),
+    Other((f64, f64)),
+}
+
+impl ASeen {
+    /// The station's average over its columns, or `rest` where none is loaded.
+    fn average_or(self, rest: (f64, f64)) -> (f64, f64) {
+        match self {
+            ASeen::Rest => rest,
+            ASeen::Zone(v) | ASeen::Other(v) => v,
+        }
+    }
+}
+
 /// What an evaluation finds at each B station, and A's crush at its
 /// stations.
 #[derive(Clone, Debug)]
@@ -571,6 +603,21 @@ impl Scratch {
             frac: vec![f64::NAN; nb],
             c_a: vec![0.0; na],
             rate_a: vec![0.0; na],
+        }
+    }
+
+    /// What B station `k` (an index as a float, possibly off the face)
+    /// showed A's zone `zone` in the last full sweep.
+    fn a_seen(&self, k: f64, zone: usize) -> ASeen {
+        let (k0, k1) = self.range;
+        if !(k >= k0 as f64 && k < k1 as f64 && self.loaded[k as usize]) {
+            return ASeen::Rest;
+        }
+        let k = k as usize;
+        let cols = &self.a_cols[k][..self.n_a_cols[k] as usize];
+        match cols.iter().find(|f| f.zone == zone) {
+            Some(f) => ASeen::Zone((f.c, f.rate)),
+            None => ASeen::Other((self.c_a_at[k], self.rate_a_at[k])),
         }
     }
 
@@ -830,37 +877,14 @@ fn a_profile(p: &Profile, edge: Option<&Edge>, pk: &Peaks, s: &mut Scratch) {
         let kappa = (b.start_m - at) / b.h_m - 0.5;
         let kf = kappa.floor();
         let tau = kappa - kf;
-        let law = &a.stations[i];
-        let zone = if law.n == 2 && law.frac[1] > law.frac[0] {
-            law.zones[1]
-        } else {
-            law.zones[0]
-        };
-        // At rest (None), facing the zone (Some(Some)), or only other zones.
-        let facing = |k: f64| -> Option<Option<(f64, f64)>> {
-            let inside = k >= k0 as f64 && k < k1 as f64 && s.loaded[k as usize];
-            inside.then(|| {
-                let k = k as usize;
-                s.a_cols[k][..s.n_a_cols[k] as usize]
-                    .iter()
-                    .find(|f| f.zone == zone)
-                    .map(|f| (f.c, f.rate))
-            })
-        };
-        let average = |k: f64| {
-            if k >= k0 as f64 && k < k1 as f64 && s.loaded[k as usize] {
-                (s.c_a_at[k as usize], s.rate_a_at[k as usize])
-            } else {
-                (rest, 0.0)
-            }
-        };
+        let zone = a.stations[i].main_zone();
         let at_rest = (rest, 0.0);
-        let ((c0, r0), (c1, r1)) = match (facing(kf), facing(kf + 1.0)) {
-            (Some(Some(v0)), Some(Some(v1))) => (v0, v1),
-            (Some(Some(v)), Some(None)) | (Some(None), Some(Some(v))) => (v, v),
-            (Some(Some(v)), None) => (v, at_rest),
-            (None, Some(Some(v))) => (at_rest, v),
-            _ => (average(kf), average(kf + 1.0)),
+        let ((c0, r0), (c1, r1)) = match (s.a_seen(kf, zone), s.a_seen(kf + 1.0, zone)) {
+            (ASeen::Zone(v0), ASeen::Zone(v1)) => (v0, v1),
+            (ASeen::Zone(v), ASeen::Other(_)) | (ASeen::Other(_), ASeen::Zone(v)) => (v, v),
+            (ASeen::Zone(v), ASeen::Rest) => (v, at_rest),
+            (ASeen::Rest, ASeen::Zone(v)) => (at_rest, v),
+            (v0, v1) => (v0.average_or(at_rest), v1.average_or(at_rest)),
         };
         let c = (1.0 - tau) * c0 + tau * c1;
         if c <= rest {
