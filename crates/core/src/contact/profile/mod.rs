@@ -87,7 +87,7 @@ pub struct FaceProfile {
     pub stations: Vec<StationLaw>,
     /// Per zone: the first station and one past the last that cover it.
     pub zone_stations: Vec<(usize, usize)>,
-    /// Per zone: its span along the face, `(end, start)` [m] (footprint
+    /// Per zone: its span along the face, `(end, start)` \[m\] (footprint
     /// frame, `end < start`).
     pub zone_spans: Vec<(f64, f64)>,
 }
