@@ -270,8 +270,8 @@ pub(crate) fn any_loaded(
         (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
             zone_pairs::any_loaded(m, zp, &rel, mem, s, units)
         }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::any_loaded(m, p, &rel, y, mem, s, units)
+        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
+            profile::Pose { p, rel: &rel, mem }.any_loaded(units)
         }
         _ => unreachable!("a contact memory of another model"),
     }
@@ -286,8 +286,8 @@ pub(crate) fn contact_force(m: &Model, y: &[f64], mem: &ContactMemory, scratch: 
         (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
             zone_pairs::contact_force(m, zp, &rel, mem, s)
         }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::contact_force(m, p, &rel, y, mem, s)
+        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
+            profile::Pose { p, rel: &rel, mem }.contact_force(m)
         }
         _ => unreachable!("a contact memory of another model"),
     };
@@ -302,8 +302,8 @@ pub(crate) fn normal_sum(m: &Model, y: &[f64], mem: &ContactMemory, scratch: &Sc
         (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
             zone_pairs::normal_sum(m, zp, &rel, mem, s)
         }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::normal_sum(m, p, &rel, y, mem, s)
+        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
+            profile::Pose { p, rel: &rel, mem }.normal_sum()
         }
         _ => unreachable!("a contact memory of another model"),
     }
@@ -323,8 +323,8 @@ pub(crate) fn zone_area_b(
         (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
             zone_pairs::zone_area_b(m, zp, &rel, mem, s, j)
         }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::zone_area_b(m, p, &rel, y, mem, s, j)
+        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
+            profile::Pose { p, rel: &rel, mem }.zone_area_b(j)
         }
         _ => unreachable!("a contact memory of another model"),
     }
@@ -344,8 +344,8 @@ pub(crate) fn station_gap(
         (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
             zone_pairs::station_intrusion_at(m, zp, &rel, mem, s)
         }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::station_intrusion_at(m, p, &rel, y, mem, s)
+        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
+            profile::Pose { p, rel: &rel, mem }.station_intrusion()
         }
         _ => unreachable!("a contact memory of another model"),
     };

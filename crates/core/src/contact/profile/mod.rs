@@ -899,191 +899,128 @@ fn a_profile(p: &Profile, edge: Option<&Edge>, pk: &Peaks, s: &mut Scratch) {
     }
 }
 
-/// Sweeps the B stations `ks` at the state `y` and hands each to `visit`
-/// (and each loaded column to `column`).
-#[allow(clippy::too_many_arguments)]
-fn sweep(
-    m: &crate::model::Model,
-    p: &Profile,
-    rel: &Relative,
-    y: &[f64],
-    mem: &ProfileMemory,
-    s: &Scratch,
-    ks: impl Iterator<Item = usize>,
-    mut visit: impl FnMut(usize, Option<&Solved>, &Peaks),
-    mut column: impl FnMut(&solve::Column),
-) {
-    let _ = (m, y, s);
-    let pk = Peaks::of(mem);
-    let edge = Edge::new(p, rel);
-    let mut last: Option<(usize, Solved)> = None;
-    for k in ks {
-        let guess = last.filter(|l| l.0 + 1 == k).and_then(|l| l.1.guess);
-        let st = edge
-            .as_ref()
-            .and_then(|e| solve::station(p, e, &pk, &mem.hints, rel, k, guess, &mut column));
-        last = st.map(|st| (k, st));
-        visit(k, st.as_ref(), &pk);
+/// The cars at one pose, for the partial evaluations (the searches of the
+/// contact's start and end, of a zone's threshold, of the hip impact and of
+/// the force's peak): each sweeps only the B stations it needs, and finds
+/// what the full evaluation ([`eval`]) finds there.
+pub(crate) struct Pose<'a> {
+    /// The crush profiles.
+    pub p: &'a Profile,
+    /// A relative to B.
+    pub rel: &'a Relative,
+    /// The stations' memory.
+    pub mem: &'a ProfileMemory,
+}
+
+impl Pose<'_> {
+    /// Sweeps the B stations `ks` and hands each to `visit` (and each
+    /// loaded column to `column`).
+    fn sweep(
+        &self,
+        ks: impl Iterator<Item = usize>,
+        mut visit: impl FnMut(usize, Option<&Solved>, &Peaks),
+        mut column: impl FnMut(&solve::Column),
+    ) {
+        let (p, mem) = (self.p, self.mem);
+        let pk = Peaks::of(mem);
+        let edge = Edge::new(p, self.rel);
+        let mut last: Option<(usize, Solved)> = None;
+        for k in ks {
+            let guess = last.filter(|l| l.0 + 1 == k).and_then(|l| l.1.guess);
+            let st = edge.as_ref().and_then(|e| {
+                solve::station(p, e, &pk, &mem.hints, self.rel, k, guess, &mut column)
+            });
+            last = st.map(|st| (k, st));
+            visit(k, st.as_ref(), &pk);
+        }
     }
-}
 
-/// The B stations facing A's front at `rel`.
-fn range_at(p: &Profile, rel: &Relative) -> std::ops::Range<usize> {
-    let (k0, k1) = Edge::new(p, rel).map_or((0, 0), |e| e.range(&p.b));
-    k0..k1
-}
+    /// The B stations facing A's front.
+    fn facing(&self) -> std::ops::Range<usize> {
+        let (k0, k1) = Edge::new(self.p, self.rel).map_or((0, 0), |e| e.range(&self.p.b));
+        k0..k1
+    }
 
-/// The resultant contact force on A \[N\] in B's frame.
-pub(crate) fn contact_force(
-    m: &crate::model::Model,
-    p: &Profile,
-    rel: &Relative,
-    y: &[f64],
-    mem: &ProfileMemory,
-    s: &Scratch,
-) -> Vec2 {
-    let mut f = Vec2::ZERO;
-    sweep(
-        m,
-        p,
-        rel,
-        y,
-        mem,
-        s,
-        range_at(p, rel),
-        |_, _, _| {},
-        |c| {
-            f = f + Vec2::new(friction(m, c.f_n, c.v_t), p.b_sign * c.f_n);
-        },
-    );
-    f
-}
+    /// The resultant contact force on A \[N\] in B's frame (`m` for the friction).
+    pub(crate) fn contact_force(&self, m: &crate::model::Model) -> Vec2 {
+        let mut f = Vec2::ZERO;
+        self.sweep(
+            self.facing(),
+            |_, _, _| {},
+            |c| {
+                f = f + Vec2::new(friction(m, c.f_n, c.v_t), self.p.b_sign * c.f_n);
+            },
+        );
+        f
+    }
 
-/// The sum of the stations' normal forces \[N\].
-pub(crate) fn normal_sum(
-    m: &crate::model::Model,
-    p: &Profile,
-    rel: &Relative,
-    y: &[f64],
-    mem: &ProfileMemory,
-    s: &Scratch,
-) -> f64 {
-    let mut f = 0.0;
-    sweep(
-        m,
-        p,
-        rel,
-        y,
-        mem,
-        s,
-        range_at(p, rel),
-        |_, st, _| {
-            f += st.map_or(0.0, |st| st.normal);
-        },
-        |_| {},
-    );
-    f
-}
+    /// The sum of the stations' normal forces \[N\].
+    pub(crate) fn normal_sum(&self) -> f64 {
+        let mut f = 0.0;
+        self.sweep(
+            self.facing(),
+            |_, st, _| f += st.map_or(0.0, |st| st.normal),
+            |_| {},
+        );
+        f
+    }
 
-/// Whether any of the B stations `units` carries load.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn any_loaded(
-    m: &crate::model::Model,
-    p: &Profile,
-    rel: &Relative,
-    y: &[f64],
-    mem: &ProfileMemory,
-    s: &Scratch,
-    units: &[usize],
-) -> bool {
-    let mut any = false;
-    sweep(
-        m,
-        p,
-        rel,
-        y,
-        mem,
-        s,
-        units.iter().copied(),
-        |_, st, _| {
-            any |= st.is_some_and(|st| st.normal > 0.0);
-        },
-        |_| {},
-    );
-    any
-}
+    /// Whether any of the B stations `units` carries load.
+    pub(crate) fn any_loaded(&self, units: &[usize]) -> bool {
+        let mut any = false;
+        self.sweep(
+            units.iter().copied(),
+            |_, st, _| any |= st.is_some_and(|st| st.normal > 0.0),
+            |_| {},
+        );
+        any
+    }
 
-/// B zone `j`'s deformation area [m^2] from its stations only.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn zone_area_b(
-    m: &crate::model::Model,
-    p: &Profile,
-    rel: &Relative,
-    y: &[f64],
-    mem: &ProfileMemory,
-    s: &Scratch,
-    j: usize,
-) -> f64 {
-    let b = &p.b;
-    let (k0, k1) = b.zone_stations[j];
-    let (lo, hi) = b.zone_spans[j];
-    let (mut rest, mut excess) = (0.0, 0.0);
-    sweep(
-        m,
-        p,
-        rel,
-        y,
-        mem,
-        s,
-        k0..k1,
-        |k, _, pk| {
-            let law = &b.stations[k];
-            for i in 0..law.n {
-                if law.zones[i] == j {
-                    rest += pk.b_rest(b, k) * law.frac[i] * b.h_m;
+    /// B zone `j`'s deformation area [m^2] from its stations only.
+    pub(crate) fn zone_area_b(&self, j: usize) -> f64 {
+        let b = &self.p.b;
+        let (k0, k1) = b.zone_stations[j];
+        let (lo, hi) = b.zone_spans[j];
+        let (mut rest, mut excess) = (0.0, 0.0);
+        self.sweep(
+            k0..k1,
+            |k, _, pk| {
+                let law = &b.stations[k];
+                for i in 0..law.n {
+                    if law.zones[i] == j {
+                        rest += pk.b_rest(b, k) * law.frac[i] * b.h_m;
+                    }
                 }
-            }
-        },
-        |c| excess += c.excess_over(lo, hi).0,
-    );
-    rest + excess
-}
+            },
+            |c| excess += c.excess_over(lo, hi).0,
+        );
+        rest + excess
+    }
 
-/// The intrusion at the occupant station [m] from the hip's stations only.
-pub(crate) fn station_intrusion_at(
-    m: &crate::model::Model,
-    p: &Profile,
-    rel: &Relative,
-    y: &[f64],
-    mem: &ProfileMemory,
-    s: &Scratch,
-) -> f64 {
-    let (mut delta, mut excess) = (0.0, 0.0);
-    let mut w_of = p.hip.iter();
-    let window = p.hip_window;
-    sweep(
-        m,
-        p,
-        rel,
-        y,
-        mem,
-        s,
-        p.hip.iter().map(|h| h.0),
-        |k, st, pk| {
-            let w = w_of.next().map_or(0.0, |h| h.1);
-            let rest = pk.b_rest(&p.b, k);
-            delta += w * match window {
-                Some(_) => rest,
-                None => st.map_or(rest, |st| st.c_b),
-            };
-        },
-        |c| {
-            if let Some((lo, hi, covered)) = window {
-                excess += c.excess_over(lo, hi).0 / covered;
-            }
-        },
-    );
-    delta + excess
+    /// The intrusion at the occupant station [m] from the hip's stations only.
+    pub(crate) fn station_intrusion(&self) -> f64 {
+        let p = self.p;
+        let (mut delta, mut excess) = (0.0, 0.0);
+        let mut w_of = p.hip.iter();
+        let window = p.hip_window;
+        self.sweep(
+            p.hip.iter().map(|h| h.0),
+            |k, st, pk| {
+                let w = w_of.next().map_or(0.0, |h| h.1);
+                let rest = pk.b_rest(&p.b, k);
+                delta += w * match window {
+                    Some(_) => rest,
+                    None => st.map_or(rest, |st| st.c_b),
+                };
+            },
+            |c| {
+                if let Some((lo, hi, covered)) = window {
+                    excess += c.excess_over(lo, hi).0 / covered;
+                }
+            },
+        );
+        delta + excess
+    }
 }
 
 /// Commits the stations' memory after an accepted step (`s` the full
