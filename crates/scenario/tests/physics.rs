@@ -494,12 +494,15 @@ mod profile {
             assert!(super::rel(a, b) < 0.01, "{what}: {a} vs {b} at rtol/10");
         }
         // The zones A's front stays on (B3-B6, crushed by 15 cm and more) to
-        // 1 %. The zones A's corners slide over (B1 by 2-3 mm as A's corner
+        // 1 %. The zones A's corners slide over (B1 by 2 mm as A's corner
         // leaves it in the first 15 ms, the A-pillar B2 by 13 cm and the
-        // rear wheel B7 by 4 cm as A's corners sweep them) are crushed by
+        // rear wheel B7 by 4.5 cm as A's corners sweep them) are crushed by
         // stations loaded for about a step each, whose peaks a memory
-        // committed at step ends follows to a few percent only (B2: 4.6 %
-        // between rtol 1e-4 and 1e-5, measured); they are left out here.
+        // committed at step ends follows less closely. Measured between
+        // rtol 1e-4 and 1e-5 (`broadside run data/scenarios/tz1.toml [--set
+        // solver.rtol=1e-5 --set solver.atol=1e-7]`, zones' peak_intrusion_m):
+        // B1 7 % of its 1.8 mm, B2 2.2 %, B7 1.5e-4. The floor leaves out
+        // B1, B2 and B7 together (B7 lies below B2's crush).
         super::tighter_tolerance_changes_results_by_less_than_one_percent(TZ1, 0.15, 0.01);
     }
 
