@@ -635,6 +635,10 @@ impl<'m> Run<'m> {
                 contact::normal_sum(m, y, mem, &d.scratch)
             }) - floor
         };
+        // Where in the step the normal force crosses the floor.
+        let (above0, above1) = (watch.normal - floor, c.normal_sum - floor);
+        let crossing =
+            |probe: &mut Probe| root(|tt| above(probe, tt), t0, above0, t1, above1, f64::NAN);
         if metrics.contact_start_s.is_some()
             && metrics.contact_end_s.is_none()
             && watch.normal > floor
@@ -644,14 +648,7 @@ impl<'m> Run<'m> {
             // refer to it. Without a floor the contact ends when the units
             // loaded at the step start are all unloaded.
             let tc = if floor > 0.0 {
-                root(
-                    |tt| above(probe, tt),
-                    t0,
-                    watch.normal - floor,
-                    t1,
-                    c.normal_sum - floor,
-                    f64::NAN,
-                )
+                crossing(probe)
             } else {
                 units.clear();
                 units.extend_from_slice(&watch.loaded);
@@ -664,14 +661,7 @@ impl<'m> Run<'m> {
         if metrics.contact_end_s.is_some() && !watch.secondary && c.normal_sum > floor {
             watch.secondary = true;
             let tc = if floor > 0.0 && watch.normal <= floor {
-                root(
-                    |tt| above(probe, tt),
-                    t0,
-                    watch.normal - floor,
-                    t1,
-                    c.normal_sum - floor,
-                    f64::NAN,
-                )
+                crossing(probe)
             } else {
                 contact::loaded_units(&d.scratch, units);
                 probe.contact_switch(m, (r, t0, h), t1, mem, units, true)
