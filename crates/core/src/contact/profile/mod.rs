@@ -759,7 +759,7 @@ pub(crate) fn eval(
                     // A barrier's load cells: the column's force over its
                     // width across the wall.
                     let u = c.point.x + p.b_cog_u;
-                    let half = 0.5 * c.width;
+                    let half = 0.5 * c.width();
                     wall.spread(u - half, u + half, c.f_n, &mut out.barrier_columns);
                 }
             })

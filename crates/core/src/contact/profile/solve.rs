@@ -281,9 +281,6 @@ impl<'a> AMaterial<'a> {
 /// One column of a B station against one material of A's front.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Column {
-    /// Its width along B's face [m] and that width's rate [m/s].
-    pub width: f64,
-    pub width_dot: f64,
     /// Its ends along B's face (footprint frame u) [m] and their rates [m/s].
     pub lo: f64,
     pub hi: f64,
@@ -313,6 +310,18 @@ pub(super) struct Column {
 }
 
 impl Column {
+    /// Its width along B's face [m].
+    #[inline]
+    pub fn width(&self) -> f64 {
+        self.hi - self.lo
+    }
+
+    /// The rate of its width [m/s].
+    #[inline]
+    pub fn width_dot(&self) -> f64 {
+        self.hi_dot - self.lo_dot
+    }
+
     /// B's crush beyond its station's permanent set, integrated over the
     /// part of the column inside `[a, b]` (fixed on B's face) [m^2], and
     /// the rate of that integral [m^2/s]: the column's crush times the
@@ -459,12 +468,13 @@ pub(super) fn station(
         loaded += 1;
         guess = Some(Guess::of(&c));
         column_out(&c);
-        sum += c.width * (c.c_b - c_r);
-        out.rate_b += c.width * c.rate_b + c.width_dot * (c.c_b - c_r);
-        width += c.width;
-        c_a += c.width * c.c_a;
-        rate_a += c.width * (c.d_dot - c.rate_b);
-        frac += c.width * c.frac;
+        let w = c.width();
+        sum += w * (c.c_b - c_r);
+        out.rate_b += w * c.rate_b + c.width_dot() * (c.c_b - c_r);
+        width += w;
+        c_a += w * c.c_a;
+        rate_a += w * (c.d_dot - c.rate_b);
+        frac += w * c.frac;
         out.normal += c.f_n;
         if c.c_b < low_c {
             (low_c, low_rate) = (c.c_b, c.rate_b);
@@ -568,8 +578,6 @@ fn column(
     let width = hi - lo;
     let f_n = Zone::normal_force(at.force, at.damping, v_close) * width;
     Some(Column {
-        width,
-        width_dot: hi_dot - lo_dot,
         lo,
         hi,
         lo_dot,
