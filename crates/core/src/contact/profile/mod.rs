@@ -550,8 +550,10 @@ enum ASeen {
 }
 
 impl ASeen {
-    /// The station's average over its columns, or `rest` where none is loaded.
-    fn average_or(self, rest: (f64, f64)) -> (f64, f64) {
+    /// A's crush and rate it shows (its column facing the zone's, or its
+    /// average over the columns facing others), or `rest` where it carries
+    /// no load.
+    fn value_or(self, rest: (f64, f64)) -> (f64, f64) {
         match self {
             ASeen::Rest => rest,
             ASeen::Zone(v) | ASeen::Other(v) => v,
@@ -884,7 +886,7 @@ fn a_profile(p: &Profile, edge: Option<&Edge>, pk: &Peaks, s: &mut Scratch) {
             (ASeen::Zone(v), ASeen::Other(_)) | (ASeen::Other(_), ASeen::Zone(v)) => (v, v),
             (ASeen::Zone(v), ASeen::Rest) => (v, at_rest),
             (ASeen::Rest, ASeen::Zone(v)) => (at_rest, v),
-            (v0, v1) => (v0.average_or(at_rest), v1.average_or(at_rest)),
+            (v0, v1) => (v0.value_or(at_rest), v1.value_or(at_rest)),
         };
         let c = (1.0 - tau) * c0 + tau * c1;
         if c <= rest {
