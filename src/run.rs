@@ -51,14 +51,9 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let resolved = serde_json::to_string_pretty(&sc.spec)?;
     broadside_frames::write_atomic(&out.join("scenario.json"), resolved.as_bytes())?;
     println!("{}: {}", sc.spec.name, sc.spec.description);
-    let struck = if model.barrier.is_some() {
-        Struck::Barrier
-    } else {
-        Struck::Car
-    };
     print!(
         "{}",
-        broadside_frames::summary::run_summary(&run.metrics, struck)
+        broadside_frames::summary::run_summary(&run.metrics, Struck::of(&model))
     );
     println!(
         "wrote {} ({} rows), {}metrics.json, scenario.json; {} steps, {} RHS evaluations, {:.2} ms",

@@ -50,6 +50,17 @@ pub enum Struck {
     Barrier,
 }
 
+impl Struck {
+    /// What car A strikes in `model`.
+    pub fn of(model: &broadside_core::Model) -> Self {
+        if model.barrier.is_some() {
+            Struck::Barrier
+        } else {
+            Struck::Car
+        }
+    }
+}
+
 /// The metrics only a struck car has (its occupant, its zones, its
 /// delta-V), left out of a barrier run's summary.
 pub const CAR_B_ONLY: &[&str] = &[
@@ -82,17 +93,24 @@ pub fn run_summary(m: &Metrics, struck: Struck) -> String {
         };
         let _ = writeln!(s, "{:<LABEL$}{value}", d.label);
     }
-    if struck == Struck::Barrier {
-        let _ = writeln!(
-            s,
-            "{:<LABEL$}a rigid barrier (its load-cell columns' forces: barrier_column<j>_force_n in history.parquet)",
-            "struck"
-        );
-        for w in &m.warnings {
-            let _ = writeln!(s, "warning: {w}");
+    match struck {
+        Struck::Car => zone_table(&mut s, m),
+        Struck::Barrier => {
+            let _ = writeln!(
+                s,
+                "{:<LABEL$}a rigid barrier (its load-cell columns' forces: barrier_column<j>_force_n in history.parquet)",
+                "struck"
+            );
         }
-        return s;
     }
+    for w in &m.warnings {
+        let _ = writeln!(s, "warning: {w}");
+    }
+    s
+}
+
+/// The table of car B's zones: a column per zone, a row per [`ZONE_SCALARS`].
+fn zone_table(s: &mut String, m: &Metrics) {
     let _ = writeln!(s, "zones of car B:");
     for (j, z) in m.zones.iter().enumerate() {
         let _ = writeln!(s, "  {}  {}", j + 1, z.zone);
@@ -118,10 +136,6 @@ pub fn run_summary(m: &Metrics, struck: Struck) -> String {
         }
         let _ = writeln!(s);
     }
-    for w in &m.warnings {
-        let _ = writeln!(s, "warning: {w}");
-    }
-    s
 }
 
 #[cfg(test)]
@@ -169,10 +183,10 @@ mod tests {
             10.0,
             broadside_core::spec::ContactModelKind::Profile,
         );
-        let m = simulate(&Model::from_spec(&spec).unwrap(), RunOptions::default())
-            .unwrap()
-            .metrics;
-        let text = run_summary(&m, Struck::Barrier);
+        let model = Model::from_spec(&spec).unwrap();
+        assert_eq!(Struck::of(&model), Struck::Barrier);
+        let m = simulate(&model, RunOptions::default()).unwrap().metrics;
+        let text = run_summary(&m, Struck::of(&model));
         for d in SCALARS {
             let listed = text.lines().any(|l| l.starts_with(d.label));
             assert_eq!(
