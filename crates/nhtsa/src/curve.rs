@@ -2,12 +2,14 @@
 //!
 //! The CSV has a header and two columns: either `p_m2,force_n` (deformation
 //! area \[m^2\], force \[N\]) or `c_m,force_n` (intrusion depth \[m\], force
-//! \[N\]). Blank lines and lines starting with `#` are skipped; a byte-order
-//! mark is ignored.
+//! \[N\]). It is read by the crate's one CSV reader (`csv_table`: blank
+//! lines and lines starting with `#` skipped, a byte-order mark ignored,
+//! errors as `file:line: ...` naming the column and value).
 
 use std::path::{Path, PathBuf};
 
 use crate::NhtsaError;
+use crate::csv_table::{CsvText, csv_error};
 
 /// Which deformation the curve's first column holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,69 +48,41 @@ impl MeasuredCurve {
         MeasuredCurve::parse(path, &text)
     }
 
-    /// Parses the CSV text of the file `path`; an error names the file and
-    /// the 1-based line.
+    /// Parses the CSV text of the file `path` (read by the crate's CSV
+    /// reader, which names the file, line, column and value of an error);
+    /// the header must be one of the two above and no deformation negative.
     pub fn parse(path: &Path, text: &str) -> Result<MeasuredCurve, NhtsaError> {
-        let err = |line: Option<usize>, message: String| NhtsaError::Curve {
-            file: path.to_path_buf(),
-            line,
-            message,
-        };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim_start_matches('\u{feff}').trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (header_line, header) = lines.next().ok_or_else(|| {
-            err(
-                None,
-                "empty, expected a header p_m2,force_n or c_m,force_n".into(),
-            )
-        })?;
-        let names: Vec<&str> = header
-            .split(',')
-            .map(|s| s.trim().trim_matches('"'))
-            .collect();
-        let abscissa = match names.as_slice() {
-            ["p_m2", "force_n"] => Abscissa::Area,
-            ["c_m", "force_n"] => Abscissa::Depth,
-            _ => {
-                return Err(err(
-                    Some(header_line),
-                    format!("header {header:?}, expected p_m2,force_n or c_m,force_n"),
-                ));
-            }
-        };
-        let mut points = Vec::new();
-        for (line, row) in lines {
-            let fields: Vec<&str> = row.split(',').map(str::trim).collect();
-            let [x, f] = fields.as_slice() else {
-                return Err(err(
-                    Some(line),
+        let csv = CsvText::split(path, text, "p_m2,force_n or c_m,force_n")?;
+        let abscissa = match csv.names.as_slice() {
+            [x, f] if x == "p_m2" && f == "force_n" => Abscissa::Area,
+            [x, f] if x == "c_m" && f == "force_n" => Abscissa::Depth,
+            names => {
+                return Err(csv.error(
+                    None,
                     format!(
-                        "{row:?} has {} fields, expected 2 ({})",
-                        fields.len(),
+                        "header {:?}, expected p_m2,force_n or c_m,force_n",
                         names.join(",")
                     ),
                 ));
-            };
-            let number = |s: &str, what: &str| -> Result<f64, NhtsaError> {
-                match s.parse::<f64>() {
-                    Ok(v) if v.is_finite() => Ok(v),
-                    Ok(_) => Err(err(Some(line), format!("{what} {s:?} is not finite"))),
-                    Err(_) => Err(err(Some(line), format!("{what} {s:?} is not a number"))),
-                }
-            };
-            let x = number(x, names[0])?;
-            let f = number(f, names[1])?;
-            if x < 0.0 {
-                return Err(err(Some(line), format!("{} = {x} is negative", names[0])));
             }
-            points.push((x, f));
-        }
-        if points.is_empty() {
-            return Err(err(None, "no data rows after the header".into()));
-        }
+        };
+        let column = abscissa.column();
+        let points = csv
+            .rows()?
+            .into_iter()
+            .map(|row| {
+                let (x, f) = (row.values[0], row.values[1]);
+                if x < 0.0 {
+                    return Err(csv_error(
+                        path,
+                        Some(row.line),
+                        Some(column),
+                        format!("{column} = {x} is negative"),
+                    ));
+                }
+                Ok((x, f))
+            })
+            .collect::<Result<_, _>>()?;
         Ok(MeasuredCurve {
             file: path.to_path_buf(),
             abscissa,

@@ -2,10 +2,13 @@
 //! channel with its unit as the name's last tag (`t_ms`, `ay_g`, `vy_mps`,
 //! `dx_m`), as NHTSA's derived curves of side test 8560 come
 //! (`data/nhtsa/v08560/`). Values are read as written; a column is asked
-//! for with the unit its reader expects and comes back in SI.
+//! for with the unit its reader expects and comes back in SI. The file is
+//! read by the crate's one CSV reader (`csv_table`); this layer adds the
+//! unit tags.
 
 use std::path::{Path, PathBuf};
 
+use crate::csv_table::CsvText;
 use crate::error::NhtsaError;
 use crate::units::UnitConversion;
 
@@ -37,87 +40,40 @@ pub fn unit_tag(name: &str) -> Option<&str> {
         .filter(|u| !u.is_empty())
 }
 
-/// Reads a curve file. Every header cell must carry a unit tag known to
-/// [`UnitConversion`]; every data cell must be a finite number and every
-/// row as long as the header. Errors name the file, the column and the
-/// 1-based line (the header is line 1).
+/// Reads a curve file with the crate's CSV reader (`csv_table`: comments,
+/// blank lines and a byte-order mark skipped; every data cell a finite
+/// number, every row as long as the header). Every header name must carry
+/// a unit tag known to [`UnitConversion`], once. Errors name the file, the
+/// 1-based line, the column and the value.
 pub fn read_curve_file(path: &Path) -> Result<CurveFile, NhtsaError> {
     let text = std::fs::read_to_string(path).map_err(|e| NhtsaError::io(path, e))?;
-    let err = |column: &str, line: usize, message: String| NhtsaError::CurveFile {
-        file: path.to_path_buf(),
-        column: column.to_string(),
-        line,
-        message,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((h, header)) = lines.next() else {
-        return Err(err(
-            "-",
-            1,
-            "the file is empty: expected a header row".into(),
-        ));
-    };
-    let mut columns = Vec::new();
-    for name in header.split(',').map(str::trim) {
-        let unit = unit_tag(name).ok_or_else(|| {
-            err(
-                name,
-                h + 1,
-                "the header names no unit: expected NAME_UNIT, e.g. t_ms or ay_g".into(),
-            )
-        })?;
+    let csv = CsvText::split(path, &text, "of unit-tagged names, e.g. t_ms,ay_g")?;
+    let mut columns: Vec<CurveColumn> = Vec::with_capacity(csv.names.len());
+    for name in &csv.names {
+        let refuse = |message: String| Err(csv.error(Some(name), message));
+        let Some(unit) = unit_tag(name) else {
+            return refuse(format!(
+                "column {name:?} names no unit: expected NAME_UNIT, e.g. t_ms or ay_g"
+            ));
+        };
         if !UnitConversion::for_code(unit).known {
-            return Err(err(
-                name,
-                h + 1,
-                format!("unknown unit {unit:?}: expected one of g, mps2, mps, m, mm, s, ms, n, kn"),
+            return refuse(format!(
+                "column {name:?}: unknown unit {unit:?}: expected one of g, mps2, mps, m, mm, s, ms, n, kn"
             ));
         }
-        if columns.iter().any(|c: &CurveColumn| c.name == name) {
-            return Err(err(
-                name,
-                h + 1,
-                "the column appears twice in the header".into(),
-            ));
+        if columns.iter().any(|c| &c.name == name) {
+            return refuse(format!("column {name:?} appears twice in the header"));
         }
         columns.push(CurveColumn {
-            name: name.to_string(),
+            name: name.clone(),
             unit: unit.to_string(),
             values: Vec::new(),
         });
     }
-    for (i, row) in lines {
-        let cells: Vec<&str> = row.split(',').map(str::trim).collect();
-        if cells.len() != columns.len() {
-            let column = columns.get(cells.len()).map_or("-", |c| c.name.as_str());
-            return Err(err(
-                column,
-                i + 1,
-                format!("{} cells, the header has {}", cells.len(), columns.len()),
-            ));
+    for row in csv.rows()? {
+        for (c, v) in columns.iter_mut().zip(row.values) {
+            c.values.push(v);
         }
-        for (c, cell) in columns.iter_mut().zip(cells) {
-            match cell.parse::<f64>() {
-                Ok(v) if v.is_finite() => c.values.push(v),
-                _ => {
-                    return Err(err(
-                        &c.name,
-                        i + 1,
-                        format!("{cell:?} is not a finite number"),
-                    ));
-                }
-            }
-        }
-    }
-    if columns[0].values.is_empty() {
-        return Err(err(
-            &columns[0].name,
-            h + 1,
-            "no data rows after the header".into(),
-        ));
     }
     Ok(CurveFile {
         path: path.to_path_buf(),
@@ -258,7 +214,7 @@ mod tests {
         let p = write("cell", "t_ms,ay_g\n0,1\n1,x\n");
         let msg = read_curve_file(&p).unwrap_err().to_string();
         assert!(
-            msg.contains("cell.csv") && msg.contains("ay_g") && msg.contains("line 3"),
+            msg.contains("cell.csv:3:") && msg.contains("ay_g \"x\" is not a number"),
             "{msg}"
         );
 

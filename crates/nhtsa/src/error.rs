@@ -150,19 +150,22 @@ pub enum NhtsaError {
         source: Arc<std::io::Error>,
     },
 
-    /// A measured force-deformation curve (CSV) that cannot be read.
+    /// A CSV file (a measured force-deformation curve, a curve file) that
+    /// cannot be read: the crate's one CSV reader's error, `file:line: ...`.
     #[error("{}{}: {message}", file.display(), line.map_or(String::new(), |l| format!(":{l}")))]
-    Curve {
+    Csv {
         /// The CSV file.
         file: PathBuf,
         /// The 1-based line, `None` for the file as a whole.
         line: Option<usize>,
-        /// What was found and what was expected.
+        /// The column (as the header names it), if the error concerns one.
+        column: Option<String>,
+        /// What was found (the value) and what was expected.
         message: String,
     },
 
-    /// A curve file (CSV, `crate::read_curve_file`) or its use by a
-    /// mapping is wrong at a column and line.
+    /// A curve file (`crate::read_curve_file`) that does not serve its
+    /// mapping: a column missing, in another unit or not increasing.
     #[error("{}: column {column}, line {line}: {message}", file.display())]
     CurveFile {
         /// The curve file.

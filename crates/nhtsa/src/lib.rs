@@ -91,6 +91,7 @@ mod barrier;
 mod channel;
 mod checks;
 mod correlate;
+mod csv_table;
 mod curve;
 mod curve_file;
 mod curve_fit;
