@@ -608,7 +608,47 @@ pub fn barrier_force(
     options: &BarrierOptions,
 ) -> Result<BarrierForce, NhtsaError> {
     let mut excluded = Vec::new();
-    let mut picked: Vec<(&Channel, u32, u32)> = Vec::new();
+    let picked = placed_load_cells(record, &mut excluded);
+    let Some(&(reference, _, _)) = picked.first() else {
+        return Err(NhtsaError::MissingChannel {
+            what: "barrier load cells (SENTYP LC, axis X, force units, SENATT LCrrcc)".into(),
+        });
+    };
+    let mut cells = filtered_cells(picked, options, &mut excluded)?;
+    let mut total = vec![0.0; reference.time_s.len()];
+    for cell in &cells {
+        for (t, f) in total.iter_mut().zip(&cell.force_n) {
+            *t += f;
+        }
+    }
+    let (lo, hi) = total
+        .iter()
+        .fold((0.0_f64, 0.0_f64), |(lo, hi), f| (lo.min(*f), hi.max(*f)));
+    let sign_flipped = -lo > hi;
+    if sign_flipped {
+        total.iter_mut().for_each(|f| *f = -*f);
+        for cell in &mut cells {
+            cell.force_n.iter_mut().for_each(|f| *f = -*f);
+        }
+    }
+    Ok(BarrierForce {
+        cfc: options.force_cfc,
+        time_s: reference.time_s.clone(),
+        total_n: total,
+        layout: barrier_layout(&cells, options)?,
+        cells,
+        excluded,
+        sign_flipped,
+    })
+}
+
+/// The barrier's load cells with valid data and a readable position, as
+/// (channel, row, column); the others are added to `excluded` with why.
+fn placed_load_cells<'a>(
+    record: &'a TestRecord,
+    excluded: &mut Vec<(u32, String)>,
+) -> Vec<(&'a Channel, u32, u32)> {
+    let mut picked = Vec::new();
     for ch in record.channels.iter().filter(|c| is_barrier_force(c)) {
         let n = ch.info.number;
         if !ch.info.has_valid_data() {
@@ -632,11 +672,17 @@ pub fn barrier_force(
             )),
         }
     }
-    if picked.is_empty() {
-        return Err(NhtsaError::MissingChannel {
-            what: "barrier load cells (SENTYP LC, axis X, force units, SENATT LCrrcc)".into(),
-        });
-    }
+    picked
+}
+
+/// Each picked cell on the first one's time grid, its pre-impact offset
+/// removed (if the options say so) and CFC-filtered; a cell on another
+/// grid is added to `excluded`.
+fn filtered_cells(
+    picked: Vec<(&Channel, u32, u32)>,
+    options: &BarrierOptions,
+    excluded: &mut Vec<(u32, String)>,
+) -> Result<Vec<LoadCell>, NhtsaError> {
     let reference = picked[0].0;
     let dt = reference.sample_interval_s();
     let mut cells = Vec::with_capacity(picked.len());
@@ -661,22 +707,15 @@ pub fn barrier_force(
             force_n: cfc_filter(&raw, dt, options.force_cfc)?,
         });
     }
-    let mut total = vec![0.0; reference.time_s.len()];
-    for cell in &cells {
-        for (t, f) in total.iter_mut().zip(&cell.force_n) {
-            *t += f;
-        }
-    }
-    let (lo, hi) = total
-        .iter()
-        .fold((0.0_f64, 0.0_f64), |(lo, hi), f| (lo.min(*f), hi.max(*f)));
-    let sign_flipped = -lo > hi;
-    if sign_flipped {
-        total.iter_mut().for_each(|f| *f = -*f);
-        for cell in &mut cells {
-            cell.force_n.iter_mut().for_each(|f| *f = -*f);
-        }
-    }
+    Ok(cells)
+}
+
+/// The wall's rows, columns and cell pitch: the pitch as the options give
+/// it, else assumed from the number of columns (and said so).
+fn barrier_layout(
+    cells: &[LoadCell],
+    options: &BarrierOptions,
+) -> Result<BarrierLayout, NhtsaError> {
     let rows = cells.iter().map(|c| c.row).max().unwrap_or(0);
     let columns = cells.iter().map(|c| c.column).max().unwrap_or(0);
     let (cell_pitch_m, pitch_source) = match options.cell_pitch_m {
@@ -700,19 +739,11 @@ pub fn barrier_force(
             format!("assumed: {columns}-column wall, 250 mm cells (header gives no cell size)"),
         ),
     };
-    Ok(BarrierForce {
-        cfc: options.force_cfc,
-        time_s: reference.time_s.clone(),
-        total_n: total,
-        cells,
-        excluded,
-        sign_flipped,
-        layout: BarrierLayout {
-            rows,
-            columns,
-            cell_pitch_m,
-            pitch_source,
-        },
+    Ok(BarrierLayout {
+        rows,
+        columns,
+        cell_pitch_m,
+        pitch_source,
     })
 }
 

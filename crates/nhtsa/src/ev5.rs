@@ -519,18 +519,7 @@ fn section_marker(line: &str) -> Option<&str> {
 /// assert!((ch.initial_velocity_mps.unwrap() - 57.09 / 3.6).abs() < 1e-12);
 /// ```
 pub fn parse_header(text: &str, file_name: &str) -> Result<Header, NhtsaError> {
-    let mut header = Header {
-        file_name: file_name.to_owned(),
-        test_number: None,
-        test: None,
-        vehicles: Vec::new(),
-        barrier: None,
-        occupants: Vec::new(),
-        restraints: Vec::new(),
-        channels: Vec::new(),
-        channel_row_errors: Vec::new(),
-        warnings: Vec::new(),
-    };
+    let mut header = Header::empty(file_name);
     let mut section = Section::None;
     let mut saw_marker = false;
     for (idx, raw_line) in text.lines().enumerate() {
@@ -547,24 +536,74 @@ pub fn parse_header(text: &str, file_name: &str) -> Result<Header, NhtsaError> {
         }
         if let Some(name) = section_marker(line) {
             saw_marker = true;
-            section = match name.to_ascii_uppercase().as_str() {
-                "EV5" => Section::Ev5,
-                "TEST" => Section::Test,
-                "VEHICLE" => Section::Vehicle,
-                "BARRIER" => Section::Barrier,
-                "OCCUPANT" => Section::Occupant,
-                "RESTRAINT" => Section::Restraint,
-                "INSTRUMENTATION" => Section::Instrumentation,
-                "END" => Section::End,
-                other => {
-                    header.warnings.push(format!(
-                        "{file_name}:{line_no}: unknown section {other:?} skipped"
-                    ));
-                    Section::Unknown
-                }
-            };
+            section = Section::named(name).unwrap_or_else(|| {
+                header.warnings.push(format!(
+                    "{file_name}:{line_no}: unknown section {name:?} skipped",
+                    name = name.to_ascii_uppercase()
+                ));
+                Section::Unknown
+            });
             continue;
         }
+        header.add_row(section, file_name, line_no, line)?;
+    }
+    if !saw_marker {
+        return Err(NhtsaError::parse(
+            file_name,
+            1,
+            "not an EV5 header: no section markers like '----- TEST -----'",
+        ));
+    }
+    header.finish(section == Section::End);
+    Ok(header)
+}
+
+impl Section {
+    /// The section a marker names (case-insensitive), `None` if unknown.
+    fn named(name: &str) -> Option<Section> {
+        Some(match name.to_ascii_uppercase().as_str() {
+            "EV5" => Section::Ev5,
+            "TEST" => Section::Test,
+            "VEHICLE" => Section::Vehicle,
+            "BARRIER" => Section::Barrier,
+            "OCCUPANT" => Section::Occupant,
+            "RESTRAINT" => Section::Restraint,
+            "INSTRUMENTATION" => Section::Instrumentation,
+            "END" => Section::End,
+            _ => return None,
+        })
+    }
+}
+
+impl Header {
+    /// A header with nothing read yet.
+    fn empty(file_name: &str) -> Header {
+        Header {
+            file_name: file_name.to_owned(),
+            test_number: None,
+            test: None,
+            vehicles: Vec::new(),
+            barrier: None,
+            occupants: Vec::new(),
+            restraints: Vec::new(),
+            channels: Vec::new(),
+            channel_row_errors: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Adds the data row `line` (line `line_no` of `file_name`) of
+    /// `section`: a malformed row of TEST to RESTRAINT is an error, one of
+    /// INSTRUMENTATION is collected in `channel_row_errors`, a row outside
+    /// any section is refused.
+    fn add_row(
+        &mut self,
+        section: Section,
+        file_name: &str,
+        line_no: usize,
+        line: &str,
+    ) -> Result<(), NhtsaError> {
+        let row = |name| Row::new(file_name, line_no, name, line);
         match section {
             Section::None | Section::Ev5 => {
                 return Err(NhtsaError::parse(
@@ -576,74 +615,54 @@ pub fn parse_header(text: &str, file_name: &str) -> Result<Header, NhtsaError> {
                     ),
                 ));
             }
-            Section::Test => {
-                if header.test.is_some() {
-                    header
-                        .warnings
-                        .push(format!("{file_name}:{line_no}: second TEST row ignored"));
-                } else {
-                    header.test = Some(parse_test(&Row::new(file_name, line_no, "TEST", line))?);
-                }
-            }
-            Section::Vehicle => header.vehicles.push(parse_vehicle(&Row::new(
-                file_name, line_no, "VEHICLE", line,
-            ))?),
-            Section::Barrier => {
-                header.barrier = Some(parse_barrier(&Row::new(
-                    file_name, line_no, "BARRIER", line,
-                ))?)
-            }
-            Section::Occupant => header.occupants.push(parse_occupant(&Row::new(
-                file_name, line_no, "OCCUPANT", line,
-            ))?),
-            Section::Restraint => header.restraints.push(parse_restraint(&Row::new(
-                file_name,
-                line_no,
-                "RESTRAINT",
-                line,
-            ))?),
-            Section::Instrumentation => {
-                match parse_instrumentation(&Row::new(file_name, line_no, "INSTRUMENTATION", line))
-                {
-                    Ok(ch) => header.channels.push(ch),
-                    Err(e) => header.channel_row_errors.push(e),
-                }
-            }
-            Section::End => header.warnings.push(format!(
+            Section::Test if self.test.is_some() => self
+                .warnings
+                .push(format!("{file_name}:{line_no}: second TEST row ignored")),
+            Section::Test => self.test = Some(parse_test(&row("TEST"))?),
+            Section::Vehicle => self.vehicles.push(parse_vehicle(&row("VEHICLE"))?),
+            Section::Barrier => self.barrier = Some(parse_barrier(&row("BARRIER"))?),
+            Section::Occupant => self.occupants.push(parse_occupant(&row("OCCUPANT"))?),
+            Section::Restraint => self.restraints.push(parse_restraint(&row("RESTRAINT"))?),
+            Section::Instrumentation => match parse_instrumentation(&row("INSTRUMENTATION")) {
+                Ok(ch) => self.channels.push(ch),
+                Err(e) => self.channel_row_errors.push(e),
+            },
+            Section::End => self.warnings.push(format!(
                 "{file_name}:{line_no}: text after the END marker ignored"
             )),
             Section::Unknown => {}
         }
+        Ok(())
     }
-    if !saw_marker {
-        return Err(NhtsaError::parse(
-            file_name,
-            1,
-            "not an EV5 header: no section markers like '----- TEST -----'",
-        ));
-    }
-    if section != Section::End {
-        header.warnings.push(format!(
-            "{file_name}: no '----- END -----' marker: the header may be truncated"
-        ));
-    }
-    if header.test_number.is_none() {
-        header.test_number = test_number_from_file_name(file_name);
-    }
-    if let (Some(test), Some(vehicle)) = (&header.test, header.vehicles.first_mut()) {
-        let (make, model) = make_model_from_title(&test.title, vehicle.year);
-        vehicle.make = make;
-        vehicle.model = model;
-    }
-    if let Some(total) = header.test.as_ref().and_then(|t| t.total_curves) {
-        let listed = header.channels.len() + header.channel_row_errors.len();
-        if listed != total as usize {
-            header.warnings.push(format!(
-                "{file_name}: TEST announces {total} curves, INSTRUMENTATION lists {listed}"
+
+    /// What follows from the rows read: the END marker's warning (unless
+    /// `ended`), the test number from the file name, the first vehicle's
+    /// make and model from the title, the TEST row's curve count checked.
+    fn finish(&mut self, ended: bool) {
+        let file_name = &self.file_name;
+        if !ended {
+            self.warnings.push(format!(
+                "{file_name}: no '----- END -----' marker: the header may be truncated"
             ));
         }
+        if self.test_number.is_none() {
+            self.test_number = test_number_from_file_name(file_name);
+        }
+        if let (Some(test), Some(vehicle)) = (&self.test, self.vehicles.first_mut()) {
+            let (make, model) = make_model_from_title(&test.title, vehicle.year);
+            vehicle.make = make;
+            vehicle.model = model;
+        }
+        if let Some(total) = self.test.as_ref().and_then(|t| t.total_curves) {
+            let listed = self.channels.len() + self.channel_row_errors.len();
+            if listed != total as usize {
+                self.warnings.push(format!(
+                    "{}: TEST announces {total} curves, INSTRUMENTATION lists {listed}",
+                    self.file_name
+                ));
+            }
+        }
     }
-    Ok(header)
 }
 
 fn truncate(s: &str, n: usize) -> String {

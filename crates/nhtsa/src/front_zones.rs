@@ -314,6 +314,57 @@ pub fn derive_front_zones(
     analysis: &BarrierAnalysis,
     options: &FrontZoneOptions,
 ) -> Result<FrontZones, NhtsaError> {
+    let (width_m, center_m) = front_on_wall(record, options)?;
+    let zone_width_m: Vec<f64> = FRONT_ZONE_SHARES.iter().map(|s| s * width_m).collect();
+    let fd = &analysis.force_deformation;
+    let bands = group_columns(fd, &front_bands_m(width_m, center_m))?;
+    let static_crush = zone_static_crush(record, width_m, &zone_width_m);
+    let zones = bands
+        .into_iter()
+        .enumerate()
+        .map(|(i, band)| {
+            let measured = MeasuredZone {
+                index: i,
+                width_m: zone_width_m[i],
+                crush_m: &fd.crush_m,
+                band,
+                static_crush_m: static_crush.as_ref().map(|s| s[i]),
+                peak_crush_m: analysis.crush.peak_crush_m,
+            };
+            derive_zone(measured, options)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let total: Vec<(f64, f64)> = fd
+        .crush_m
+        .iter()
+        .copied()
+        .zip(fd.force_n.iter().copied())
+        .collect();
+    let whole_front = fit_cubic_monotone_c(&total, width_m).map_err(|source| NhtsaError::Fit {
+        zone: "whole front".into(),
+        source,
+    })?;
+    Ok(FrontZones {
+        width_m,
+        center_m,
+        force_centroid_m: analysis
+            .force
+            .lateral_centroid_m(0.0, analysis.crush.time_of_peak_s),
+        form: options.form,
+        depth_m: options.depth_m,
+        table_bins: options.table_bins,
+        zones,
+        whole_front,
+    })
+}
+
+/// The front's width \[m\] and its centre line's position on the wall
+/// \[m\]: each from the options, else the header; the width and the
+/// options' zone depth checked.
+fn front_on_wall(
+    record: &TestRecord,
+    options: &FrontZoneOptions,
+) -> Result<(f64, f64), NhtsaError> {
     let vehicle = record.vehicle();
     let width_m = options
         .width_m
@@ -339,88 +390,80 @@ pub fn derive_front_zones(
         .center_m
         .or_else(|| vehicle.and_then(|v| v.damage_offset_m))
         .unwrap_or(0.0);
-    let zone_width_m: Vec<f64> = FRONT_ZONE_SHARES.iter().map(|s| s * width_m).collect();
-    let bands_m = front_bands_m(width_m, center_m);
-    let fd = &analysis.force_deformation;
-    let bands = group_columns(fd, &bands_m)?;
-    let static_crush = zone_static_crush(record, width_m, &zone_width_m);
-    let peak_crush = analysis.crush.peak_crush_m;
+    Ok((width_m, center_m))
+}
 
-    let mut zones = Vec::with_capacity(5);
-    for (i, band) in bands.into_iter().enumerate() {
-        let name = FRONT_ZONE_NAMES[i];
-        let w = zone_width_m[i];
-        let points: Vec<(f64, f64)> = fd
-            .crush_m
-            .iter()
-            .copied()
-            .zip(band.force_n.iter().copied())
-            .collect();
-        let fit = fit_cubic_monotone_c(&points, w).map_err(|source| NhtsaError::Fit {
-            zone: name.to_owned(),
-            source,
-        })?;
-        let loading = loading_spec(options.form, &fit, &points, w, options.table_bins, name)?;
-        let zone_err = |source| NhtsaError::Characteristic {
-            zone: name.to_owned(),
-            source,
-        };
-        let passive_bound = max_passive_ratio(name, &loading.model)
-            .map_err(zone_err)?
-            .expect("eq. 7 and table characteristics have an elastic share");
-        let static_crush_m = static_crush.as_ref().map(|s| s[i]);
-        let measured_elastic_ratio = static_crush_m
-            .map(|s| (1.0 - s / peak_crush).clamp(ELASTIC_RATIO_RANGE.0, ELASTIC_RATIO_RANGE.1));
-        let (ratio, capped) = elastic_ratio(
-            measured_elastic_ratio.unwrap_or(DEFAULT_ELASTIC_RATIO),
-            passive_bound.ratio,
-        );
-        let characteristic = with_ratio(loading, ratio);
-        let built = characteristic.build(name).map_err(zone_err)?;
-        let loading_n: Vec<f64> = points
-            .iter()
-            .map(|&(c, _)| built.model.loading(c * w))
-            .collect();
-        let characteristic_r = pearson(&loading_n, &band.force_n).unwrap_or(f64::NAN);
-        zones.push(DerivedZone {
-            name: name.to_owned(),
-            width_m: w,
-            share_of_width: FRONT_ZONE_SHARES[i],
-            wall_y_m: (band.lateral_min_m, band.lateral_max_m),
-            columns: band.columns.clone(),
-            peak_force_n: band.force_n.iter().copied().fold(0.0, f64::max),
-            band,
-            fit,
-            static_crush_m,
-            measured_elastic_ratio,
-            passive_bound,
-            elastic_ratio: ratio,
-            capped,
-            characteristic,
-            characteristic_r,
-        });
-    }
-    let total: Vec<(f64, f64)> = fd
+/// What the test measured of one zone.
+struct MeasuredZone<'a> {
+    /// Its place, 0 (A1) to 4 (A5).
+    index: usize,
+    /// Its width along the front \[m\].
+    width_m: f64,
+    /// The crush of the loading branch \[m\].
+    crush_m: &'a [f64],
+    /// The wall band in front of it and its force at each crush.
+    band: BandCurve,
+    /// Its static crush from the profile \[m\], if the header has one.
+    static_crush_m: Option<f64>,
+    /// The test's peak (dynamic) crush \[m\].
+    peak_crush_m: f64,
+}
+
+/// One zone's characteristic: eq. 7 fitted to its band's F(c), the loading
+/// curve in the options' form, the elastic share measured and capped, the
+/// characteristic built and correlated with the band's force.
+fn derive_zone(m: MeasuredZone, options: &FrontZoneOptions) -> Result<DerivedZone, NhtsaError> {
+    let i = m.index;
+    let name = FRONT_ZONE_NAMES[i];
+    let w = m.width_m;
+    let points: Vec<(f64, f64)> = m
         .crush_m
         .iter()
         .copied()
-        .zip(fd.force_n.iter().copied())
+        .zip(m.band.force_n.iter().copied())
         .collect();
-    let whole_front = fit_cubic_monotone_c(&total, width_m).map_err(|source| NhtsaError::Fit {
-        zone: "whole front".into(),
+    let fit = fit_cubic_monotone_c(&points, w).map_err(|source| NhtsaError::Fit {
+        zone: name.to_owned(),
         source,
     })?;
-    Ok(FrontZones {
-        width_m,
-        center_m,
-        force_centroid_m: analysis
-            .force
-            .lateral_centroid_m(0.0, analysis.crush.time_of_peak_s),
-        form: options.form,
-        depth_m: options.depth_m,
-        table_bins: options.table_bins,
-        zones,
-        whole_front,
+    let loading = loading_spec(options.form, &fit, &points, w, options.table_bins, name)?;
+    let zone_err = |source| NhtsaError::Characteristic {
+        zone: name.to_owned(),
+        source,
+    };
+    let passive_bound = max_passive_ratio(name, &loading.model)
+        .map_err(zone_err)?
+        .expect("eq. 7 and table characteristics have an elastic share");
+    let measured_elastic_ratio = m
+        .static_crush_m
+        .map(|s| (1.0 - s / m.peak_crush_m).clamp(ELASTIC_RATIO_RANGE.0, ELASTIC_RATIO_RANGE.1));
+    let (ratio, capped) = elastic_ratio(
+        measured_elastic_ratio.unwrap_or(DEFAULT_ELASTIC_RATIO),
+        passive_bound.ratio,
+    );
+    let characteristic = with_ratio(loading, ratio);
+    let built = characteristic.build(name).map_err(zone_err)?;
+    let loading_n: Vec<f64> = points
+        .iter()
+        .map(|&(c, _)| built.model.loading(c * w))
+        .collect();
+    let characteristic_r = pearson(&loading_n, &m.band.force_n).unwrap_or(f64::NAN);
+    Ok(DerivedZone {
+        name: name.to_owned(),
+        width_m: w,
+        share_of_width: FRONT_ZONE_SHARES[i],
+        wall_y_m: (m.band.lateral_min_m, m.band.lateral_max_m),
+        columns: m.band.columns.clone(),
+        peak_force_n: m.band.force_n.iter().copied().fold(0.0, f64::max),
+        band: m.band,
+        fit,
+        static_crush_m: m.static_crush_m,
+        measured_elastic_ratio,
+        passive_bound,
+        elastic_ratio: ratio,
+        capped,
+        characteristic,
+        characteristic_r,
     })
 }
 
