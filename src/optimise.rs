@@ -2,25 +2,14 @@
 
 use anyhow::{Result, bail};
 use broadside_optimise::{OptimiseConfig, OptimiseFile};
-use broadside_study::Progress;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct OptimiseArgs {
     /// Optimise file (TOML), e.g. studies/side-layout-optimise.toml.
     pub file: PathBuf,
-    /// Output folder (default: output/NAME, NAME the file's name).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Worker threads (default: all cores).
-    #[arg(long, short = 'j')]
-    pub threads: Option<usize>,
-    /// Discard earlier results in the output folder, also those of a changed file.
-    #[arg(long)]
-    pub fresh: bool,
-    /// No progress bar or log lines.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub folder: crate::study::OutputFolderArgs,
     /// A study output folder (its ranking.parquet) to compare with: the
     /// hypervolume of its non-dominated feasible layouts at the same reference point.
     #[arg(long, value_name = "STUDY_DIR")]
@@ -39,19 +28,12 @@ pub fn run(a: &OptimiseArgs) -> Result<()> {
     broadside_study::tune_allocator();
     let chart_options = (!a.no_charts).then(|| a.charts.options()).transpose()?;
     let file = OptimiseFile::load(&a.file)?;
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("output").join(&file.study.file.name));
+    let out = a.folder.out_dir(&file.study.file.name);
     let cfg = OptimiseConfig {
         out: out.clone(),
-        threads: a.threads,
-        fresh: a.fresh,
-        progress: if a.quiet {
-            Progress::Quiet
-        } else {
-            Progress::Auto
-        },
+        threads: a.folder.threads,
+        fresh: a.folder.fresh,
+        progress: a.folder.progress(),
         interrupt_after: a.interrupt_after,
     };
     let r = broadside_optimise::optimise(&file, &cfg)?;

@@ -40,24 +40,14 @@ pub enum StudyCmd {
 pub struct StudyRunArgs {
     /// Study file (TOML), e.g. studies/side-layout.toml.
     pub file: Option<PathBuf>,
-    /// Output folder (default: output/NAME, NAME the study's name).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Worker threads (default: all cores).
-    #[arg(long, short = 'j')]
-    pub threads: Option<usize>,
-    /// Discard earlier results in the output folder, also those of a changed study file.
-    #[arg(long)]
-    pub fresh: bool,
+    #[command(flatten)]
+    pub folder: OutputFolderArgs,
     /// Run block K of N of the samples (K from 0), e.g. --shard $SLURM_ARRAY_TASK_ID/1000.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     /// Finished runs per Parquet chunk file (default: the study's chunk_size, else 200).
     #[arg(long)]
     pub chunk_size: Option<usize>,
-    /// No progress bar or log lines.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
     /// Do not draw the study's charts (DIR/charts/*.svg and DIR/index.html).
     #[arg(long)]
     pub no_charts: bool,
@@ -69,6 +59,42 @@ pub struct StudyRunArgs {
     /// The K-th chunk file this call writes (from 1) fails as on a full disk (testing aid).
     #[arg(long, hide = true, value_name = "K")]
     pub fail_chunk: Option<usize>,
+}
+
+/// The output folder, threads, restart and quiet options that `broadside
+/// study` and `broadside optimise` share.
+#[derive(clap::Args)]
+pub struct OutputFolderArgs {
+    /// Output folder (default: output/NAME, NAME the `name` in the file).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long, short = 'j')]
+    pub threads: Option<usize>,
+    /// Discard earlier results in the output folder, also those of a changed file.
+    #[arg(long)]
+    pub fresh: bool,
+    /// No progress bar or log lines.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+impl OutputFolderArgs {
+    /// `--out`, else output/NAME.
+    pub fn out_dir(&self, name: &str) -> PathBuf {
+        self.out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("output").join(name))
+    }
+
+    /// No progress with `--quiet`, else a bar on a terminal and log lines otherwise.
+    pub fn progress(&self) -> Progress {
+        if self.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        }
+    }
 }
 
 pub fn run(a: &StudyArgs) -> Result<()> {
@@ -93,21 +119,14 @@ fn run_study(a: &StudyRunArgs) -> Result<()> {
         a.charts.options()?;
     }
     let study = Study::load(file)?;
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("output").join(&study.file.name));
+    let out = a.folder.out_dir(&study.file.name);
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     let cfg = RunConfig {
         out: out.clone(),
-        threads: a.threads,
-        fresh: a.fresh,
+        threads: a.folder.threads,
+        fresh: a.folder.fresh,
         shard,
-        progress: if a.quiet {
-            Progress::Quiet
-        } else {
-            Progress::Auto
-        },
+        progress: a.folder.progress(),
         chunk_size: a.chunk_size,
         delay_ms: a.delay_ms,
         fail_chunk: a.fail_chunk,
@@ -131,7 +150,7 @@ fn run_study(a: &StudyRunArgs) -> Result<()> {
         .runs
         .as_ref()
         .context("the study finished without a runs table")?;
-    if !a.quiet {
+    if !a.folder.quiet {
         eprintln!(
             "study {}: ranking and sensitivity of {} runs",
             study.file.name, study.n_samples
