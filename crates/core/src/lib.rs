@@ -80,12 +80,12 @@ pub use broadside_zones::CheckedCharacteristic;
 #[cfg(feature = "oracle")]
 #[doc(hidden)]
 pub use contact::profile::oracle::check::{Mismatch, compare_kernels};
-pub use contact::{Contact, ContactMemory, ContactOut};
+pub use contact::{Contact, ContactOut};
 pub use error::{SimError, SpecError};
 pub use layout::{BodyState, idx};
 pub use model::Model;
 pub use output::{CarSample, EnergyLedger, Metrics, RunOptions, RunOutput, Sample, ZoneMetrics};
-pub use rhs::{Derived, eval};
+pub use rhs::{Derived, Evaluator};
 pub use run::simulate;
 pub use spec::Spec;
 pub use state::{initial_state, kinetic_energy, seat_energy, state_len};

@@ -4,8 +4,7 @@
 
 use crate::barrier::Barrier;
 use crate::body::{Body, Solver, Station};
-use crate::contact::Contact;
-use crate::layout::idx;
+use crate::contact::{Contact, Scene};
 use crate::spec::{RestitutionRule, Spec};
 
 /// The validated model: built once from a [`Spec`], `Sync`, never mutated by a run.
@@ -46,6 +45,18 @@ const _: () = {
 impl Model {
     /// Where the stations' observed largest crushes start in the state.
     pub fn peaks_offset(&self) -> usize {
-        idx::Q_ZONES + self.a.zones.len() + self.b.zones.len()
+        self.scene().peaks_offset()
+    }
+
+    /// What the contact model reads of the rest of the model.
+    pub(crate) fn scene(&self) -> Scene<'_> {
+        Scene {
+            a: &self.a,
+            b: &self.b,
+            barrier: self.barrier.as_ref(),
+            station: &self.station,
+            mu_contact: self.mu_contact,
+            v_eps_contact: self.v_eps_contact,
+        }
     }
 }

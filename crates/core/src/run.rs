@@ -7,14 +7,14 @@
 //! start and end, threshold times, peaks, contours, the output grid); the
 //! contact memory committed; the event's action.
 
-use crate::contact::{self, Contact, ContactMemory, zone_pairs};
+use crate::contact::{self, Contact, ContactModel, ElementOut, Springs, zone_pairs};
 use crate::dopri::{Controller, Dopri, dense, dense_range};
 use crate::error::SimError;
 use crate::events::{Peak, RatePeak, brent_max, first_true, hermite_peak, root};
 use crate::layout::{BodyState, idx};
 use crate::model::Model;
 use crate::output::{CarSample, EnergyLedger, Metrics, RunOptions, RunOutput, Sample, ZoneMetrics};
-use crate::rhs::{self, Derived};
+use crate::rhs::{Derived, Rhs};
 use crate::spec::RestitutionRule;
 use crate::state::{self, RunState, com_closing, seat_energy, speed};
 
@@ -32,7 +32,19 @@ pub(crate) enum Event {
 
 /// Simulate one collision.
 pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
-    let mut run = Run::new(m, opts);
+    match &m.contact {
+        Contact::ZonePairs(c) => simulate_with(m, c, opts),
+        Contact::Profile(c) => simulate_with(m, &**c, opts),
+    }
+}
+
+/// Simulate one collision of `m`, whose contact model is `c`.
+fn simulate_with<C: ContactModel>(
+    m: &Model,
+    c: &C,
+    opts: RunOptions,
+) -> Result<RunOutput, SimError> {
+    let mut run = Run::new(m, c, opts);
     while !run.done() {
         run.step()?;
     }
@@ -43,11 +55,12 @@ pub fn simulate(m: &Model, opts: RunOptions) -> Result<RunOutput, SimError> {
 /// contact memory and the door's engagement there: every `every`-th step
 /// (for the kernel oracle's comparisons).
 #[cfg(any(test, feature = "oracle"))]
-pub(crate) fn accepted_states(
+pub(crate) fn accepted_states<C: ContactModel>(
     m: &Model,
+    c: &C,
     every: usize,
-) -> Result<Vec<(Vec<f64>, ContactMemory, bool)>, SimError> {
-    let mut run = Run::new(m, RunOptions::default());
+) -> Result<Vec<(Vec<f64>, C::Memory, bool)>, SimError> {
+    let mut run = Run::new(m, c, RunOptions::default());
     let mut out = Vec::new();
     let mut steps = 0;
     while !run.done() {
@@ -63,48 +76,58 @@ pub(crate) fn accepted_states(
 }
 
 /// Evaluates the dense output of a step, and the derived quantities there.
-struct Probe {
+struct Probe<C: ContactModel> {
     y: Vec<f64>,
     /// How many states at the end of the state vector are contact memory
     /// (read by the partial evaluations too).
     memory_states: usize,
     dy: Vec<f64>,
     d: Derived,
+    /// The contact's scratch of the probe's evaluations.
+    scratch: C::Scratch,
     evals: u64,
     /// Partial evaluations (one element or station set, one zone, the
     /// station, the contact force), not in `evals`.
     partial_evals: u64,
 }
 
-impl Probe {
-    /// A full evaluation on the dense output `r` of the step `(t0, h)` at `t`.
+impl<C: ContactModel> Probe<C> {
+    /// A full evaluation on the dense output `r` of the step `(t0, h)` at
+    /// `t`: the derived quantities there and the contact's scratch.
     #[allow(clippy::too_many_arguments)]
     fn at(
         &mut self,
-        m: &Model,
+        f: &Rhs<C>,
         r: &[Vec<f64>; 5],
         t0: f64,
         h: f64,
-        mem: &ContactMemory,
+        mem: &C::Memory,
         door: bool,
         t: f64,
-    ) -> &Derived {
+    ) -> (&Derived, &C::Scratch) {
         dense(r, (t - t0) / h, &mut self.y);
-        rhs::eval(m, &self.y, mem, door, &mut self.d, &mut self.dy);
+        f.eval(
+            &self.y,
+            mem,
+            door,
+            &mut self.d,
+            &mut self.scratch,
+            &mut self.dy,
+        );
         self.evals += 1;
-        &self.d
+        (&self.d, &self.scratch)
     }
 
-    /// A partial evaluation `f(y, d)` on the dense output at `t`, `y`
-    /// holding the mechanical states (all the contact reads) and `d` what
-    /// is fixed per model.
+    /// A partial evaluation `f(y, s)` on the dense output at `t`, `y`
+    /// holding the mechanical states (all the contact reads) and `s` the
+    /// contact's scratch (what is fixed per model).
     fn partial<T>(
         &mut self,
         r: &[Vec<f64>; 5],
         t0: f64,
         h: f64,
         t: f64,
-        f: impl FnOnce(&[f64], &Derived) -> T,
+        f: impl FnOnce(&[f64], &C::Scratch) -> T,
     ) -> T {
         // The motion, and the stations' largest crushes where the state has them.
         dense(r, (t - t0) / h, &mut self.y[..idx::DYN]);
@@ -114,7 +137,7 @@ impl Probe {
             dense_range(r, (t - t0) / h, &mut self.y, from..n);
         }
         self.partial_evals += 1;
-        f(&self.y, &self.d)
+        f(&self.y, &self.scratch)
     }
 
     /// The first time in `(t0, t1]` at which one of `units` carries load
@@ -122,17 +145,17 @@ impl Probe {
     #[allow(clippy::too_many_arguments)]
     fn contact_switch(
         &mut self,
-        m: &Model,
+        f: &Rhs<C>,
         (r, t0, h): (&[Vec<f64>; 5], f64, f64),
         t1: f64,
-        mem: &ContactMemory,
+        mem: &C::Memory,
         units: &[usize],
         starts: bool,
     ) -> f64 {
         first_true(
             |tt| {
-                self.partial(r, t0, h, tt, |y, d| {
-                    contact::any_loaded(m, y, mem, &d.scratch, units)
+                self.partial(r, t0, h, tt, |y, s| {
+                    contact::any_loaded(f.c, &f.sc, y, mem, s, units)
                 }) == starts
             },
             t0,
@@ -144,11 +167,11 @@ impl Probe {
 /// The previous accepted step, kept so that a peak straddling two steps can
 /// be searched on both: its dense output, start, step size (the dense
 /// output's parameter), and the memory and door state it was taken with.
-struct PrevStep {
+struct PrevStep<C: ContactModel> {
     r: [Vec<f64>; 5],
     t0: f64,
     h: f64,
-    mem: ContactMemory,
+    mem: C::Memory,
     door: bool,
 }
 
@@ -162,7 +185,7 @@ struct Watch {
     closing: f64,
     /// The zone-pair elements at the step's start (their shares and rates,
     /// to find a spring that reached its peak inside a step).
-    el: Vec<zone_pairs::ElementOut>,
+    el: Vec<ElementOut>,
     /// The units loaded at the step's start.
     loaded: Vec<usize>,
     /// The largest normal force at a step end so far \[N\].
@@ -183,11 +206,13 @@ struct Watch {
 const CONTOUR_OFFSETS: [f64; 4] = [0.02, 0.04, 0.06, 0.08];
 
 /// One run: the state, the integrator's buffers and what it records.
-struct Run<'m> {
+struct Run<'m, C: ContactModel> {
     m: &'m Model,
+    /// The right-hand side, with the contact model picked out of `m`.
+    f: Rhs<'m, C>,
     opts: RunOptions,
     /// The time, the state and the contact's memories at the last accepted step.
-    s: RunState,
+    s: RunState<C>,
     t_stop: f64,
     /// The derivative at `s.y`.
     f0: Vec<f64>,
@@ -197,10 +222,12 @@ struct Run<'m> {
     dopri: Dopri,
     /// The derived quantities of the last stage (the step's end) or of the cut.
     d: Derived,
+    /// The contact's scratch of that evaluation.
+    scratch: C::Scratch,
     /// The derivative at a cut.
     dyi: Vec<f64>,
-    probe: Probe,
-    prev: PrevStep,
+    probe: Probe<C>,
+    prev: PrevStep<C>,
     ctl: Controller,
     watch: Watch,
     /// Spring-peak candidates of a step: secant estimate [s], element, spring.
@@ -212,27 +239,29 @@ struct Run<'m> {
     history: Vec<Sample>,
 }
 
-impl<'m> Run<'m> {
-    fn new(m: &'m Model, opts: RunOptions) -> Self {
+impl<'m, C: ContactModel> Run<'m, C> {
+    fn new(m: &'m Model, c: &'m C, opts: RunOptions) -> Self {
         let n = state::state_len(m);
         let sol = &m.solver;
-        let mem = ContactMemory::new(m);
+        let f = Rhs::new(m, c);
+        let mem = c.memory(m.rule == RestitutionRule::GlobalMinDistance);
         let y = state::initial_state(m);
         let mut d = Derived::new(m);
+        let mut scratch = c.scratch(&f.sc);
         d.full = true;
         let mut f0 = vec![0.0; n];
-        rhs::eval(m, &y, &mem, false, &mut d, &mut f0);
+        f.eval(&y, &mem, false, &mut d, &mut scratch, &mut f0);
         let dopri = Dopri::new(n);
         let mut history = Vec::new();
         let mut next_out = 0.0;
         if opts.history {
-            history.push(sample(m, 0.0, &y, &d));
+            history.push(sample::<C>(m, 0.0, &y, &d, &scratch));
             next_out = sol.output_step;
         }
         let c = &d.contact;
         let zone_c = contour(m, &d);
         let mut loaded = Vec::new();
-        contact::loaded_units(&d.scratch, &mut loaded);
+        contact::loaded_units::<C>(&scratch, &mut loaded);
         let watch = Watch {
             loaded,
             normal_peak: c.normal_sum,
@@ -240,10 +269,7 @@ impl<'m> Run<'m> {
             delta: c.delta,
             normal: c.normal_sum,
             closing: com_closing(m, &y),
-            el: match &d.scratch {
-                contact::Scratch::ZonePairs(s) => s.el.clone(),
-                contact::Scratch::Profile(_) => Vec::new(),
-            },
+            el: C::elements(&scratch).to_vec(),
             peak_force: Peak::new(0.0, c.force.norm()),
             peak_station: RatePeak::new(0.0, c.delta, c.delta_dot),
             peak_zone: (0..m.b.zones.len())
@@ -291,10 +317,13 @@ impl<'m> Run<'m> {
                 memory_states: n - m.peaks_offset(),
                 dy: vec![0.0; n],
                 d: Derived::new(m),
+                scratch: f.c.scratch(&f.sc),
                 evals: 0,
                 partial_evals: 0,
             },
             d,
+            scratch,
+            f,
             ctl: Controller {
                 h: (1e-4f64).min(sol.max_step),
                 reject_streak: 0,
@@ -344,6 +373,8 @@ impl<'m> Run<'m> {
             let Run {
                 dopri,
                 d,
+                scratch,
+                f,
                 s: RunState { mem, door, .. },
                 ..
             } = self;
@@ -351,7 +382,7 @@ impl<'m> Run<'m> {
             dopri.stages(&self.s.y, h, |y, dy, last| {
                 // The last stage is the step end, whose full outputs are read.
                 d.full = last;
-                rhs::eval(m, y, mem, *door, d, dy);
+                f.eval(y, mem, *door, d, scratch, dy);
                 *evals += 1;
             });
         }
@@ -394,12 +425,12 @@ impl<'m> Run<'m> {
             let th = (t1 - t0) / h;
             dense(&self.dopri.r, th, &mut self.dopri.y1);
             self.d.full = true;
-            rhs::eval(
-                m,
+            self.f.eval(
                 &self.dopri.y1,
                 &self.s.mem,
                 self.s.door,
                 &mut self.d,
+                &mut self.scratch,
                 &mut self.dyi,
             );
             self.evals += 1;
@@ -407,29 +438,22 @@ impl<'m> Run<'m> {
         self.observe(t0, t1, h);
         self.peaks_and_flags(t0, t1, h);
         // This step becomes the previous one (before its memory is committed).
-        self.prev.mem.copy_from(&self.s.mem);
+        C::copy_memory(&mut self.prev.mem, &self.s.mem);
         self.prev.door = self.s.door;
         self.prev.t0 = t0;
         self.prev.h = h;
         std::mem::swap(&mut self.prev.r, &mut self.dopri.r);
         // Memory and event actions.
+        let (c, sc) = (self.f.c, &self.f.sc);
         let moved = if self.s.switched {
-            contact::commit_step(m, &self.d.scratch, &mut self.dopri.y1, &mut self.s.mem)
+            c.commit_step(sc, &self.scratch, &mut self.dopri.y1, &mut self.s.mem)
         } else {
-            contact::track_peaks(
-                m,
-                &self.d.scratch,
-                &self.dopri.y1,
-                &mut self.s.peak,
-                &mut self.s.mem,
-            );
+            c.track_peaks(sc, &self.scratch, &mut self.s.peak, &mut self.s.mem);
             false
         };
         let recompute = self.act(cut.map(|c| c.1), t1) || moved;
-        if let contact::Scratch::ZonePairs(s) = &self.d.scratch {
-            self.watch.el.copy_from_slice(&s.el);
-        }
-        contact::loaded_units(&self.d.scratch, &mut self.watch.loaded);
+        self.watch.el.copy_from_slice(C::elements(&self.scratch));
+        contact::loaded_units::<C>(&self.scratch, &mut self.watch.loaded);
         self.watch.gap = self.d.gap;
         self.watch.delta = self.d.contact.delta;
         self.watch.normal = self.d.contact.normal_sum;
@@ -437,12 +461,12 @@ impl<'m> Run<'m> {
         self.watch.closing = com_closing(m, &self.s.y);
         if recompute {
             self.d.full = true;
-            rhs::eval(
-                m,
+            self.f.eval(
                 &self.s.y,
                 &self.s.mem,
                 self.s.door,
                 &mut self.d,
+                &mut self.scratch,
                 &mut self.f0,
             );
             self.evals += 1;
@@ -492,14 +516,14 @@ impl<'m> Run<'m> {
             Some(Event::EndOfCompression) => {
                 self.metrics.end_of_compression_s = Some(t1);
                 self.metrics.contour_end_of_compression_m = contour(m, &self.d);
-                if let Some((_, b)) = self.d.profiles() {
+                if let Some((_, b)) = C::profiles(&self.scratch) {
                     self.metrics.b_profile_end_of_compression_m = b.to_vec();
                 }
                 if !self.s.switched {
                     // The paper's rule: every loaded spring turns to restitution now.
-                    contact::switch_to_restitution(
-                        m,
-                        &self.d.scratch,
+                    self.f.c.switch_to_restitution(
+                        &self.f.sc,
+                        &self.scratch,
                         &mut self.dopri.y1,
                         &mut self.s.mem,
                     );
@@ -517,13 +541,13 @@ impl<'m> Run<'m> {
         let m = self.m;
         let mut cut: Option<(f64, Event)> = None;
         let (r, probe, d, y1) = (&self.dopri.r, &mut self.probe, &self.d, &self.dopri.y1);
-        let mem = &self.s.mem;
+        let (mem, f) = (&self.s.mem, &self.f);
         if !self.s.door && self.watch.gap > 0.0 && d.gap <= 0.0 {
             let tc = root(
                 |tt| {
                     probe
-                        .partial(r, t0, h, tt, |y, d| {
-                            contact::station_gap(m, y, mem, &d.scratch)
+                        .partial(r, t0, h, tt, |y, s| {
+                            contact::station_gap(f.c, &f.sc, y, mem, s)
                         })
                         .1
                 },
@@ -555,25 +579,12 @@ impl<'m> Run<'m> {
                 cut = Some((tc, Event::EndOfCompression));
             }
         }
-        if let (true, Contact::ZonePairs(zp), contact::Scratch::ZonePairs(s)) =
-            (self.s.switched, &m.contact, &d.scratch)
-        {
+        if let (true, Some(springs)) = (self.s.switched, f.c.springs(mem, &self.scratch)) {
             let t_limit = cut.map_or(t1, |(c, _)| c);
-            let ContactMemory::ZonePairs(zmem) = mem else {
-                unreachable!("zone-pair memory")
-            };
             let step = (r, t0, h, t1);
-            if let Some(tc) = spring_peak(
-                m,
-                zp,
-                probe,
-                step,
-                zmem,
-                &self.watch.el,
-                &s.el,
-                &mut self.cands,
-            )
-            .filter(|&tc| tc < t_limit)
+            if let Some(tc) =
+                spring_peak(&f.sc, springs, probe, step, &self.watch.el, &mut self.cands)
+                    .filter(|&tc| tc < t_limit)
             {
                 cut = Some((tc, Event::SpringPeak));
             }
@@ -592,6 +603,8 @@ impl<'m> Run<'m> {
             dopri,
             probe,
             d,
+            scratch,
+            f,
             units,
             metrics,
             watch,
@@ -602,8 +615,8 @@ impl<'m> Run<'m> {
         let c = &d.contact;
         if metrics.contact_start_s.is_none() && c.normal_sum > 0.0 {
             // The first unit to touch is one of those loaded at the step end.
-            contact::loaded_units(&d.scratch, units);
-            let tc = probe.contact_switch(m, (r, t0, h), t1, mem, units, true);
+            contact::loaded_units::<C>(scratch, units);
+            let tc = probe.contact_switch(f, (r, t0, h), t1, mem, units, true);
             metrics.contact_start_s = Some(tc);
         }
         let t_first = metrics.contact_start_s.unwrap_or(0.0);
@@ -611,8 +624,8 @@ impl<'m> Run<'m> {
             let tc = root(
                 |tt| {
                     probe
-                        .partial(r, t0, h, tt, |y, d| {
-                            contact::station_gap(m, y, mem, &d.scratch)
+                        .partial(r, t0, h, tt, |y, s| {
+                            contact::station_gap(f.c, &f.sc, y, mem, s)
                         })
                         .0
                         - thr
@@ -631,8 +644,8 @@ impl<'m> Run<'m> {
             if watch.zone_c[j] < thr && c1 >= thr && metrics.zones[j].time_to_200mm_s.is_none() {
                 let tc = root(
                     |tt| {
-                        probe.partial(r, t0, h, tt, |y, d| {
-                            contact::zone_area_b(m, y, mem, &d.scratch, j)
+                        probe.partial(r, t0, h, tt, |y, s| {
+                            contact::zone_area_b(f.c, &f.sc, y, mem, s, j)
                         }) / wj
                             - thr
                     },
@@ -657,6 +670,8 @@ impl<'m> Run<'m> {
             dopri,
             probe,
             d,
+            scratch,
+            f,
             units,
             metrics,
             watch,
@@ -668,15 +683,15 @@ impl<'m> Run<'m> {
         watch.normal_peak = watch.normal_peak.max(c.normal_sum);
         let floor = m.end_force_fraction * watch.normal_peak;
         // The normal force less the floor at `tt` (the end at a fraction of the peak).
-        let above = |probe: &mut Probe, tt: f64| {
-            probe.partial(r, t0, h, tt, |y, d| {
-                contact::normal_sum(m, y, mem, &d.scratch)
+        let above = |probe: &mut Probe<C>, tt: f64| {
+            probe.partial(r, t0, h, tt, |y, s| {
+                contact::normal_sum(f.c, &f.sc, y, mem, s)
             }) - floor
         };
         // Where in the step the normal force crosses the floor.
         let (above0, above1) = (watch.normal - floor, c.normal_sum - floor);
         let crossing =
-            |probe: &mut Probe| root(|tt| above(probe, tt), t0, above0, t1, above1, f64::NAN);
+            |probe: &mut Probe<C>| root(|tt| above(probe, tt), t0, above0, t1, above1, f64::NAN);
         if metrics.contact_start_s.is_some()
             && metrics.contact_end_s.is_none()
             && watch.normal > floor
@@ -690,7 +705,7 @@ impl<'m> Run<'m> {
             } else {
                 units.clear();
                 units.extend_from_slice(&watch.loaded);
-                probe.contact_switch(m, (r, t0, h), t1, mem, units, false)
+                probe.contact_switch(f, (r, t0, h), t1, mem, units, false)
             };
             metrics.contact_end_s = Some(tc);
             dense(r, (tc - t0) / h, &mut probe.y);
@@ -701,8 +716,8 @@ impl<'m> Run<'m> {
             let tc = if floor > 0.0 && watch.normal <= floor {
                 crossing(probe)
             } else {
-                contact::loaded_units(&d.scratch, units);
-                probe.contact_switch(m, (r, t0, h), t1, mem, units, true)
+                contact::loaded_units::<C>(scratch, units);
+                probe.contact_switch(f, (r, t0, h), t1, mem, units, true)
             };
             metrics.warnings.push(format!(
                 "secondary contact: the cars touch again at {tc:.4} s, after the first contact phase ended; delta-V and the contact duration describe the first phase, the peaks the whole run"
@@ -718,6 +733,8 @@ impl<'m> Run<'m> {
             dopri,
             probe,
             d,
+            scratch,
+            f,
             metrics,
             watch,
             history,
@@ -733,12 +750,12 @@ impl<'m> Run<'m> {
                 let tc = ts + CONTOUR_OFFSETS[watch.next_contour];
                 if tc >= t0 {
                     probe.d.full = true;
-                    let dp = probe.at(m, r, t0, h, mem, *door, tc);
+                    let (dp, sp) = probe.at(f, r, t0, h, mem, *door, tc);
                     metrics
                         .contour_times_s
                         .push(CONTOUR_OFFSETS[watch.next_contour]);
                     metrics.contours_m.push(contour(m, dp));
-                    if let Some((_, b)) = dp.profiles() {
+                    if let Some((_, b)) = C::profiles(sp) {
                         metrics.b_profile_contours_m.push(b.to_vec());
                     }
                 }
@@ -751,11 +768,12 @@ impl<'m> Run<'m> {
                 && watch.next_out <= sol.duration * (1.0 + 1e-12)
             {
                 if (watch.next_out - t1).abs() <= 1e-12 {
-                    history.push(sample(m, t1, y1, d));
+                    history.push(sample::<C>(m, t1, y1, d, scratch));
                 } else {
                     probe.d.full = true;
-                    probe.at(m, r, t0, h, mem, *door, watch.next_out);
-                    history.push(sample(m, watch.next_out, &probe.y, &probe.d));
+                    probe.at(f, r, t0, h, mem, *door, watch.next_out);
+                    let p = &*probe;
+                    history.push(sample::<C>(m, watch.next_out, &p.y, &p.d, &p.scratch));
                 }
                 watch.next_out = (history.len() as f64) * sol.output_step;
             }
@@ -770,6 +788,7 @@ impl<'m> Run<'m> {
             dopri,
             probe,
             d,
+            f,
             prev,
             watch,
             metrics,
@@ -787,8 +806,8 @@ impl<'m> Run<'m> {
                     } else {
                         (r, t0, h, &*mem)
                     };
-                    probe.partial(r, t0, h, tt, |y, d| {
-                        contact::contact_force(m, y, mem, &d.scratch).norm()
+                    probe.partial(r, t0, h, tt, |y, s| {
+                        contact::contact_force(f.c, &f.sc, y, mem, s).norm()
                     })
                 },
                 three,
@@ -897,9 +916,7 @@ impl<'m> Run<'m> {
                 .warnings
                 .push(format!("the door did not reach the hip within {t:.4} s"));
         }
-        if let ContactMemory::Profile(pm) = &self.s.mem {
-            metrics.b_profile_peak_m = pm.b.iter().map(|st| st.c_k).collect();
-        }
+        metrics.b_profile_peak_m = C::peak_crushes(&self.s.mem);
         metrics.rhs_evaluations = self.evals + self.probe.evals;
         metrics.partial_evaluations = self.probe.partial_evals;
         RunOutput {
@@ -956,16 +973,15 @@ fn energy_ledger(m: &Model, y: &[f64], y0: &[f64], ke0: f64) -> (EnergyLedger, V
 /// candidates are tried in the order of their secant estimates; a candidate
 /// already past its peak at the cut found so far moves the cut before it.
 #[allow(clippy::too_many_arguments)]
-fn spring_peak(
-    m: &Model,
-    zp: &zone_pairs::ZonePairs,
-    probe: &mut Probe,
+fn spring_peak<C: ContactModel>(
+    sc: &contact::Scene,
+    Springs { zp, mem, s }: Springs,
+    probe: &mut Probe<C>,
     (r, t0, h, t1): (&[Vec<f64>; 5], f64, f64, f64),
-    mem: &zone_pairs::Memories,
-    prev_el: &[zone_pairs::ElementOut],
-    el: &[zone_pairs::ElementOut],
+    prev_el: &[ElementOut],
     cands: &mut Vec<(f64, usize, usize)>,
 ) -> Option<f64> {
+    let el = &s.el;
     cands.clear();
     for e in 0..zp.elements.len() {
         for s in 0..2 {
@@ -979,10 +995,11 @@ fn spring_peak(
         }
     }
     cands.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let shares = |probe: &mut Probe, tt: f64, e: usize| {
-        probe.partial(r, t0, h, tt, |y, d| match &d.scratch {
-            contact::Scratch::ZonePairs(s) => zone_pairs::element_shares(m, zp, y, mem, s, e),
-            contact::Scratch::Profile(_) => unreachable!("zone-pair scratch"),
+    // B's zones' boxes and edges are fixed per model: the run's scratch
+    // holds the same as the probe's.
+    let shares = |probe: &mut Probe<C>, tt: f64, e: usize| {
+        probe.partial(r, t0, h, tt, |y, _| {
+            zone_pairs::element_shares(sc, zp, y, mem, s, e)
         })
     };
     let mut first: Option<f64> = None;
@@ -1080,7 +1097,7 @@ fn initial_metrics(m: &Model, d: &Derived) -> Metrics {
 }
 
 /// One row of the history at `t` from the state `y` and its evaluation `d`.
-fn sample(m: &Model, t: f64, y: &[f64], d: &Derived) -> Sample {
+fn sample<C: ContactModel>(m: &Model, t: f64, y: &[f64], d: &Derived, s: &C::Scratch) -> Sample {
     let mut car = [CarSample::default(); 2];
     for (k, c) in car.iter_mut().enumerate() {
         let s = BodyState::read(y, k);
@@ -1102,9 +1119,8 @@ fn sample(m: &Model, t: f64, y: &[f64], d: &Derived) -> Sample {
     }
     let c = &d.contact;
     let w: Vec<f64> = m.b.zones.iter().map(|z| z.width_m).collect();
-    let (profile_a, profile_b) = d
-        .profiles()
-        .map_or((Vec::new(), Vec::new()), |(a, b)| (a.to_vec(), b.to_vec()));
+    let (profile_a, profile_b) =
+        C::profiles(s).map_or((Vec::new(), Vec::new()), |(a, b)| (a.to_vec(), b.to_vec()));
     Sample {
         t,
         car,
@@ -1118,7 +1134,7 @@ fn sample(m: &Model, t: f64, y: &[f64], d: &Derived) -> Sample {
         contact_point: [c.point.x, c.point.y],
         profile_a,
         profile_b,
-        profile_b_rate: d.profile_rates().map_or(Vec::new(), <[f64]>::to_vec),
+        profile_b_rate: C::profile_rates(s).map_or(Vec::new(), <[f64]>::to_vec),
         delta: c.delta,
         v_def: c.delta_dot,
         v_dum: d.s_dot,

@@ -2,23 +2,22 @@
 //! that are functions of it (its layout is in `layout.rs`).
 
 use crate::body::Body;
-use crate::contact::{Contact, ContactMemory};
+use crate::contact::ContactModel;
 use crate::layout::{BodyState, idx};
 use crate::model::Model;
 use crate::occupant::dummy_offset;
 
 /// What a run carries from one accepted step to the next.
-#[derive(Clone, Debug)]
-pub(crate) struct RunState {
+pub(crate) struct RunState<C: ContactModel> {
     /// Time \[s\].
     pub(crate) t: f64,
     /// The state vector (layout in [`idx`]).
     pub(crate) y: Vec<f64>,
     /// The contact's memory: the largest deformations the springs follow.
-    pub(crate) mem: ContactMemory,
+    pub(crate) mem: C::Memory,
     /// Under the paper's rule the springs follow the loading curve until the
     /// common switch; `peak` keeps their real largest deformation meanwhile.
-    pub(crate) peak: ContactMemory,
+    pub(crate) peak: C::Memory,
     /// Whether the springs have turned to restitution (at once under the
     /// other rules).
     pub(crate) switched: bool,
@@ -31,11 +30,7 @@ pub(crate) struct RunState {
 /// B's side has reached since its memory was last committed \[m\] (an
 /// observer, integrated with the motion, that finds a peak inside a step).
 pub fn state_len(m: &Model) -> usize {
-    m.peaks_offset()
-        + match &m.contact {
-            Contact::Profile(p) => p.b.len(),
-            Contact::ZonePairs(_) => 0,
-        }
+    m.peaks_offset() + m.contact.observed_states()
 }
 
 /// Initial state: the cars at their start positions, the dummies at rest on their seats.

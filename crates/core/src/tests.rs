@@ -2,11 +2,14 @@
 //! committed where the run commits it keeps the forces, and the partial
 //! evaluations the event searches use agree with the full one.
 
-use crate::contact::{self, Contact, ContactMemory};
+use crate::contact::profile::Scratch;
+use crate::contact::{
+    self, Contact, ContactModel, Memories, Profile, ProfileMemory, Scene, ZonePairs, zone_pairs,
+};
 use crate::layout::idx;
 use crate::model::Model;
-use crate::rhs::{Derived, eval};
-use crate::spec::{ContactModelKind, ZoneSpec};
+use crate::rhs::{Derived, Rhs};
+use crate::spec::{ContactModelKind, RestitutionRule, ZoneSpec};
 use crate::state::{initial_state, state_len};
 use crate::test_models::{linear_central, linear_elastic};
 use broadside_zones::{CharacteristicSpec, ElasticShare, Hysteresis};
@@ -71,35 +74,156 @@ fn scale(dy: &[f64]) -> f64 {
     dy[..idx::DYN].iter().fold(0.0f64, |a, v| a.max(v.abs()))
 }
 
-/// A copy of `mem` in which every loaded unit of the evaluation `d`
-/// remembers 5 % more deformation than it has: it is then unloading.
-pub(crate) fn committed_beyond(m: &Model, d: &Derived, mem: &ContactMemory) -> ContactMemory {
-    let mut beyond = mem.clone();
-    match (&m.contact, &mut beyond, &d.scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), contact::Scratch::ZonePairs(s)) => {
-            for (e, el) in zp.elements.iter().enumerate() {
-                if s.el[e].spring > 0.0 {
-                    let [sa, sb] = s.el[e].share;
-                    m.a.zones[el.a]
-                        .model
-                        .commit(1.05 * sa, &mut mem.springs[e][0]);
-                    m.b.zones[el.b]
-                        .model
-                        .commit(1.05 * sb, &mut mem.springs[e][1]);
-                }
-            }
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), contact::Scratch::Profile(s)) => {
-            let mut loaded = Vec::new();
-            s.loaded(&mut loaded);
-            let (_, c_b) = s.profiles();
-            for k in loaded {
-                mem.b[k] = p.b.memory_at(k, 1.05 * c_b[k]);
-            }
-        }
-        _ => unreachable!("a memory of another model"),
+/// What these laws do to a contact model's memory besides what the run does.
+pub(crate) trait Laws: ContactModel {
+    /// A copy of `mem` in which every loaded unit of the evaluation held by
+    /// `s` remembers 5 % more deformation than it has: it is then unloading.
+    fn committed_beyond(&self, sc: &Scene, s: &Self::Scratch, mem: &Self::Memory) -> Self::Memory;
+
+    /// Commits `mem` where the run does after an accepted step ending at
+    /// `y` (`s` the evaluation there); returns whether a force changed.
+    fn commit(&self, sc: &Scene, s: &Self::Scratch, y: &mut [f64], mem: &mut Self::Memory) -> bool {
+        self.commit_step(sc, s, y, mem)
     }
-    beyond
+}
+
+impl Laws for ZonePairs {
+    fn committed_beyond(&self, sc: &Scene, s: &zone_pairs::Scratch, mem: &Memories) -> Memories {
+        let mut beyond = mem.clone();
+        for (e, el) in self.elements.iter().enumerate() {
+            if s.el[e].spring > 0.0 {
+                let [sa, sb] = s.el[e].share;
+                sc.a.zones[el.a]
+                    .model
+                    .commit(1.05 * sa, &mut beyond.springs[e][0]);
+                sc.b.zones[el.b]
+                    .model
+                    .commit(1.05 * sb, &mut beyond.springs[e][1]);
+            }
+        }
+        beyond
+    }
+
+    fn commit(
+        &self,
+        sc: &Scene,
+        s: &zone_pairs::Scratch,
+        _y: &mut [f64],
+        mem: &mut Memories,
+    ) -> bool {
+        // The zone pairs commit a spring at its peak; here every loaded
+        // spring, at its share.
+        zone_pairs::commit(sc, self, s, mem);
+        false
+    }
+}
+
+impl Laws for Profile {
+    fn committed_beyond(&self, _sc: &Scene, s: &Scratch, mem: &ProfileMemory) -> ProfileMemory {
+        let mut beyond = mem.clone();
+        let mut loaded = Vec::new();
+        s.loaded(&mut loaded);
+        let (_, c_b) = s.profiles();
+        for k in loaded {
+            beyond.b[k] = self.b.memory_at(k, 1.05 * c_b[k]);
+        }
+        beyond
+    }
+}
+
+/// Runs `check` on `m` with its contact model picked out.
+fn with_contact(m: &Model, check: impl Checks) {
+    match &m.contact {
+        Contact::ZonePairs(c) => check.run(m, c),
+        Contact::Profile(c) => check.run(m, &**c),
+    }
+}
+
+/// A check generic over the contact model.
+trait Checks {
+    fn run<C: Laws>(self, m: &Model, c: &C);
+}
+
+/// A right-hand side with the virgin memory and fresh scratch of its model.
+pub(crate) fn virgin<'m, C: ContactModel>(
+    m: &'m Model,
+    c: &'m C,
+) -> (Rhs<'m, C>, C::Memory, C::Scratch) {
+    let f = Rhs::new(m, c);
+    let mem = c.memory(m.rule == RestitutionRule::GlobalMinDistance);
+    let s = c.scratch(&f.sc);
+    (f, mem, s)
+}
+
+struct CommitKeepsTheForces {
+    kind: ContactModelKind,
+    turned: bool,
+}
+
+impl Checks for CommitKeepsTheForces {
+    fn run<C: Laws>(self, m: &Model, c: &C) {
+        let CommitKeepsTheForces { kind, turned } = self;
+        let (f, _, mut s) = virgin(m, c);
+        let mut s2 = s.clone();
+        let sc = &f.sc;
+        let (mut d, mut d2) = (Derived::new(m), Derived::new(m));
+        d.full = true;
+        d2.full = true;
+        let n = state_len(m);
+        let (mut dy, mut dy2, mut dy3) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut loaded, mut sensitive, mut kept) = (0, 0, 0);
+        let units = |s: &C::Scratch| {
+            let mut u = Vec::new();
+            contact::loaded_units::<C>(s, &mut u);
+            u.len()
+        };
+        for mut y in pushed_in(m, turned) {
+            let (_, mem, _) = virgin(m, c);
+            f.eval(&y, &mem, false, &mut d, &mut s, &mut dy);
+            let scale = scale(&dy);
+            let mut committed = mem.clone();
+            let changed = c.commit(sc, &s, &mut y, &mut committed);
+            f.eval(&y, &committed, false, &mut d2, &mut s2, &mut dy2);
+            let moved = (0..idx::DYN).find(|&i| (dy[i] - dy2[i]).abs() > 1e-10 * scale);
+            if let Some(i) = moved {
+                assert!(
+                    changed,
+                    "{kind:?} state {i}: {} before the commit, {} after, and the commit kept the forces",
+                    dy[i], dy2[i]
+                );
+            } else {
+                kept += 1;
+            }
+            assert_eq!(units(&s), units(&s2), "{kind:?}");
+            loaded += units(&s);
+            // Committing again: B's new memory moves A's crush (the series
+            // split), which A's stations may commit in turn; whatever moves, the
+            // commit says so.
+            let mut again = committed.clone();
+            let changed = c.commit(sc, &s2, &mut y, &mut again);
+            f.eval(&y, &again, false, &mut d, &mut s, &mut dy3);
+            if let Some(i) = (0..idx::DYN).find(|&i| (dy2[i] - dy3[i]).abs() > 1e-10 * scale) {
+                assert!(
+                    changed,
+                    "{kind:?} state {i}: {} after one commit, {} after two, and the second kept the forces",
+                    dy2[i], dy3[i]
+                );
+            }
+            f.eval(&y, &mem, false, &mut d, &mut s, &mut dy);
+            let beyond = c.committed_beyond(sc, &s, &mem);
+            f.eval(&y, &beyond, false, &mut d2, &mut s2, &mut dy3);
+            sensitive += usize::from((0..idx::DYN).any(|i| (dy[i] - dy3[i]).abs() > 1e-6 * scale));
+        }
+        assert!(
+            loaded >= 10,
+            "{kind:?}: {loaded} loaded units over the states"
+        );
+        // Every unit loading and committed at its deformation: every force kept.
+        assert_eq!(kept, 7, "{kind:?}: {kept} of 7 states kept their forces");
+        // The check can fail: a memory committed 5 % beyond the deformations
+        // puts the units on their unloading branches, with other forces.
+        assert!(sensitive >= 5, "{kind:?}: {sensitive} states");
+    }
 }
 
 fn commit_keeps_the_forces(kind: ContactModelKind, turned: bool) {
@@ -110,71 +234,67 @@ fn commit_keeps_the_forces(kind: ContactModelKind, turned: bool) {
     // (Not so for a profile station partly under an inclined front, which
     // keeps the crush of its deepest point: see `profile::commit`.)
     let m = zoned(kind, paper, turned);
-    let (mut d, mut d2) = (Derived::new(&m), Derived::new(&m));
-    d.full = true;
-    d2.full = true;
-    let n = state_len(&m);
-    let (mut dy, mut dy2, mut dy3) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut loaded, mut sensitive, mut kept) = (0, 0, 0);
-    for mut y in pushed_in(&m, turned) {
-        let mem = ContactMemory::new(&m);
-        eval(&m, &y, &mem, false, &mut d, &mut dy);
-        let scale = scale(&dy);
-        let mut committed = mem.clone();
-        let changed = commit(&m, &d, &mut y, &mut committed);
-        eval(&m, &y, &committed, false, &mut d2, &mut dy2);
-        let moved = (0..idx::DYN).find(|&i| (dy[i] - dy2[i]).abs() > 1e-10 * scale);
-        if let Some(i) = moved {
-            assert!(
-                changed,
-                "{kind:?} state {i}: {} before the commit, {} after, and the commit kept the forces",
-                dy[i], dy2[i]
-            );
-        } else {
-            kept += 1;
-        }
-        assert_eq!(d.loaded_units(), d2.loaded_units(), "{kind:?}");
-        loaded += d.loaded_units();
-        // Committing again: B's new memory moves A's crush (the series
-        // split), which A's stations may commit in turn; whatever moves, the
-        // commit says so.
-        let mut again = committed.clone();
-        let changed = commit(&m, &d2, &mut y, &mut again);
-        eval(&m, &y, &again, false, &mut d, &mut dy3);
-        if let Some(i) = (0..idx::DYN).find(|&i| (dy2[i] - dy3[i]).abs() > 1e-10 * scale) {
-            assert!(
-                changed,
-                "{kind:?} state {i}: {} after one commit, {} after two, and the second kept the forces",
-                dy2[i], dy3[i]
-            );
-        }
-        eval(&m, &y, &mem, false, &mut d, &mut dy);
-        let beyond = committed_beyond(&m, &d, &mem);
-        eval(&m, &y, &beyond, false, &mut d2, &mut dy3);
-        sensitive += usize::from((0..idx::DYN).any(|i| (dy[i] - dy3[i]).abs() > 1e-6 * scale));
-    }
-    assert!(
-        loaded >= 10,
-        "{kind:?}: {loaded} loaded units over the states"
-    );
-    // Every unit loading and committed at its deformation: every force kept.
-    assert_eq!(kept, 7, "{kind:?}: {kept} of 7 states kept their forces");
-    // The check can fail: a memory committed 5 % beyond the deformations
-    // puts the units on their unloading branches, with other forces.
-    assert!(sensitive >= 5, "{kind:?}: {sensitive} states");
+    with_contact(&m, CommitKeepsTheForces { kind, turned });
 }
 
-/// Commits `mem` where the run does after an accepted step ending at `y`
-/// (`d` the evaluation there); returns whether a force changed.
-fn commit(m: &Model, d: &Derived, y: &mut [f64], mem: &mut ContactMemory) -> bool {
-    match (&m.contact, &mut *mem, &d.scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(c), contact::Scratch::ZonePairs(s)) => {
-            // The zone pairs commit a spring at its peak; here every loaded
-            // spring, at its share.
-            contact::zone_pairs::commit(m, zp, s, c);
-            false
+struct PartialEvaluationsAgree(ContactModelKind);
+
+impl Checks for PartialEvaluationsAgree {
+    fn run<C: Laws>(self, m: &Model, c: &C) {
+        let kind = self.0;
+        let (f, mem, mut s) = virgin(m, c);
+        let sc = &f.sc;
+        let mut d = Derived::new(m);
+        d.full = true;
+        let mut dy = vec![0.0; state_len(m)];
+        let mut units = Vec::new();
+        let mut loaded = 0;
+        for (step, y) in pushed_in(m, true).enumerate() {
+            f.eval(&y, &mem, false, &mut d, &mut s, &mut dy);
+            contact::loaded_units::<C>(&s, &mut units);
+            loaded += units.len();
+            assert_eq!(
+                contact::any_loaded(c, sc, &y, &mem, &s, &units),
+                !units.is_empty(),
+                "{kind:?} state {step}"
+            );
+            for j in 0..m.b.zones.len() {
+                let p = contact::zone_area_b(c, sc, &y, &mem, &s, j);
+                let full = d.contact.zone_p_b[j];
+                assert!(
+                    (p - full).abs() <= 1e-12 * full.abs().max(1e-9),
+                    "{kind:?} state {step} zone {j}: {p} m^2 alone, {full} m^2 in the full evaluation"
+                );
+            }
+            let (delta, gap) = contact::station_gap(c, sc, &y, &mem, &s);
+            assert!(
+                (delta - d.contact.delta).abs() <= 1e-12 && (gap - d.gap).abs() <= 1e-12,
+                "{kind:?} state {step}: intrusion {delta} m and gap {gap} m alone, {} m and {} m in full",
+                d.contact.delta,
+                d.gap
+            );
+            let normal = contact::normal_sum(c, sc, &y, &mem, &s);
+            assert!(
+                (normal - d.contact.normal_sum).abs() <= 1e-10 * normal.abs().max(1.0),
+                "{kind:?} state {step}: normal force {normal} N alone, {} N in full",
+                d.contact.normal_sum
+            );
+            let f = contact::contact_force(c, sc, &y, &mem, &s);
+            let g = d.contact.force;
+            assert!(
+                (f.x - g.x).abs() + (f.y - g.y).abs() <= 1e-10 * (g.x.abs() + g.y.abs()).max(1.0),
+                "{kind:?} state {step}: force ({}, {}) N alone, ({}, {}) N in full",
+                f.x,
+                f.y,
+                g.x,
+                g.y
+            );
         }
-        _ => contact::commit_step(m, &d.scratch, y, mem),
+        // The states load several units, some partly.
+        assert!(
+            loaded >= 10,
+            "{kind:?}: {loaded} loaded units over the states"
+        );
     }
 }
 
@@ -183,58 +303,7 @@ fn partial_evaluations_agree(kind: ContactModelKind) {
     // the hip impact evaluate only the units they need; each must find what
     // the full evaluation finds.
     let m = zoned(kind, linear_elastic, true);
-    let mem = ContactMemory::new(&m);
-    let mut d = Derived::new(&m);
-    d.full = true;
-    let mut dy = vec![0.0; state_len(&m)];
-    let mut units = Vec::new();
-    let mut loaded = 0;
-    for (step, y) in pushed_in(&m, true).enumerate() {
-        eval(&m, &y, &mem, false, &mut d, &mut dy);
-        contact::loaded_units(&d.scratch, &mut units);
-        loaded += units.len();
-        assert_eq!(
-            contact::any_loaded(&m, &y, &mem, &d.scratch, &units),
-            !units.is_empty(),
-            "{kind:?} state {step}"
-        );
-        for j in 0..m.b.zones.len() {
-            let p = contact::zone_area_b(&m, &y, &mem, &d.scratch, j);
-            let full = d.contact.zone_p_b[j];
-            assert!(
-                (p - full).abs() <= 1e-12 * full.abs().max(1e-9),
-                "{kind:?} state {step} zone {j}: {p} m^2 alone, {full} m^2 in the full evaluation"
-            );
-        }
-        let (delta, gap) = contact::station_gap(&m, &y, &mem, &d.scratch);
-        assert!(
-            (delta - d.contact.delta).abs() <= 1e-12 && (gap - d.gap).abs() <= 1e-12,
-            "{kind:?} state {step}: intrusion {delta} m and gap {gap} m alone, {} m and {} m in full",
-            d.contact.delta,
-            d.gap
-        );
-        let normal = contact::normal_sum(&m, &y, &mem, &d.scratch);
-        assert!(
-            (normal - d.contact.normal_sum).abs() <= 1e-10 * normal.abs().max(1.0),
-            "{kind:?} state {step}: normal force {normal} N alone, {} N in full",
-            d.contact.normal_sum
-        );
-        let f = contact::contact_force(&m, &y, &mem, &d.scratch);
-        let g = d.contact.force;
-        assert!(
-            (f.x - g.x).abs() + (f.y - g.y).abs() <= 1e-10 * (g.x.abs() + g.y.abs()).max(1.0),
-            "{kind:?} state {step}: force ({}, {}) N alone, ({}, {}) N in full",
-            f.x,
-            f.y,
-            g.x,
-            g.y
-        );
-    }
-    // The states load several units, some partly.
-    assert!(
-        loaded >= 10,
-        "{kind:?}: {loaded} loaded units over the states"
-    );
+    with_contact(&m, PartialEvaluationsAgree(kind));
 }
 
 #[test]

@@ -257,11 +257,12 @@ fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
         .find_map(|n| visit(n, graph, &mut done, &mut Vec::new()))
 }
 
-/// The imports still to be broken, each closing a cycle: the contact's
-/// evaluation reads the `Model` that holds the contact model (contact's
-/// functions take `&Model`; `Model::contact` is a `Contact`). Remove an entry
-/// once it is gone: the test fails while a listed import no longer exists.
-const KNOWN: &[(&str, &str)] = &[("contact", "model")];
+/// The imports still to be broken, each closing a cycle (none now: the
+/// contact models read what they need of the model through
+/// `contact::Scene`, not the `Model` that holds them). Add an entry only
+/// for a cycle being broken; the test fails while a listed import no
+/// longer exists.
+const KNOWN: &[(&str, &str)] = &[];
 
 #[test]
 fn the_core_module_graph_has_no_cycle() {

@@ -2,7 +2,7 @@
 //! models: one force evaluation in mid-collision, and one whole run
 //! (metrics only). `cargo bench -p broadside-scenario --bench force`
 
-use broadside_core::{ContactMemory, Derived, Model, RunOptions, eval, simulate};
+use broadside_core::{Evaluator, Model, RunOptions, simulate};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
@@ -22,14 +22,13 @@ fn force(c: &mut Criterion) {
         // A state 20 ms into the collision: the initial state advanced rigidly,
         // so the faces overlap.
         let y = broadside_core::test_models::advanced_rigidly(&m, 0.02);
-        let mem = ContactMemory::new(&m);
-        let mut d = Derived::new(&m);
+        let mut ev = Evaluator::new(&m);
         let mut dy = vec![0.0; y.len()];
-        eval(&m, &y, &mem, false, &mut d, &mut dy);
-        let active = d.loaded_units();
+        ev.eval(&y, false, &mut dy);
+        let active = ev.loaded_units();
         c.bench_function(
             &format!("force evaluation, {contact}, TZ1 at 20 ms ({active} loaded units)"),
-            |b| b.iter(|| eval(&m, black_box(&y), &mem, false, &mut d, &mut dy)),
+            |b| b.iter(|| ev.eval(black_box(&y), false, &mut dy)),
         );
     }
 }

@@ -6,7 +6,7 @@
 //! TZ1 in mid-collision; a negative value: the cars apart). Prints the best
 //! of seven rounds of 100,000 evaluations.
 
-use broadside_core::{ContactMemory, Derived, eval};
+use broadside_core::Evaluator;
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -19,19 +19,18 @@ fn main() {
         .and_then(|s| s.model())
         .unwrap_or_else(|e| panic!("{e}"));
     let y = broadside_core::test_models::advanced_rigidly(&m, dt);
-    let mem = ContactMemory::new(&m);
-    let mut d = Derived::new(&m);
+    let mut ev = Evaluator::new(&m);
     let mut dy = vec![0.0; y.len()];
     let n = 100_000;
     let mut best = f64::INFINITY;
     for _ in 0..7 {
         let t0 = std::time::Instant::now();
         for _ in 0..n {
-            eval(&m, std::hint::black_box(&y), &mem, false, &mut d, &mut dy);
+            ev.eval(std::hint::black_box(&y), false, &mut dy);
         }
         best = best.min(t0.elapsed().as_secs_f64() / n as f64);
     }
-    let loaded = d.loaded_units();
+    let loaded = ev.loaded_units();
     println!(
         "{path} at {dt} s: {:.3} us per evaluation (best of 7 rounds of {n}), {loaded} loaded units",
         best * 1e6

@@ -16,14 +16,18 @@
 pub mod profile;
 pub mod zone_pairs;
 
+use crate::barrier::Barrier;
+use crate::body::{Body, Station};
 use crate::geometry::{RigidField, Vec2};
-use crate::layout::BodyState;
-use crate::model::Model;
+use crate::layout::{BodyState, idx};
 use crate::occupant::dummy_offset;
 pub use profile::{Profile, ProfileMemory, StationMemory};
 pub use zone_pairs::{Element, ElementOut, Memories, ZonePairs};
 
-/// The contact model of a [`Model`], built once with it.
+/// The contact model of a [`Model`](crate::Model), built once with it: the
+/// model's own parameters and what it precomputes. A run picks the model
+/// out once and runs generic over it (the crate's `ContactModel`), so that its
+/// memory and scratch are of that model's types.
 #[derive(Clone, Debug)]
 pub enum Contact {
     /// One series element per pair of overlapping zone polygons.
@@ -32,45 +36,210 @@ pub enum Contact {
     Profile(Box<Profile>),
 }
 
-/// A run's contact memory: what the forces depend on besides the pose.
-#[derive(Clone, Debug)]
-pub enum ContactMemory {
-    /// Per element, both springs.
-    ZonePairs(Memories),
-    /// Per station of each face.
-    Profile(ProfileMemory),
+impl Contact {
+    /// How many states at the end of the state vector the contact adds:
+    /// under the crush profiles, the largest crush each station of B's
+    /// side has reached since its memory was last committed (an observer
+    /// integrated with the motion); none under the zone pairs.
+    pub fn observed_states(&self) -> usize {
+        match self {
+            Contact::Profile(p) => p.b.len(),
+            Contact::ZonePairs(_) => 0,
+        }
+    }
 }
 
-impl ContactMemory {
-    /// The virgin memory of `m`'s contact.
-    pub fn new(m: &Model) -> Self {
-        match &m.contact {
-            Contact::ZonePairs(zp) => ContactMemory::ZonePairs(Memories::new(zp)),
-            Contact::Profile(p) => ContactMemory::Profile(ProfileMemory::new(
-                p,
-                m.rule == crate::spec::RestitutionRule::GlobalMinDistance,
-            )),
-        }
+/// What a contact model reads of the rest of the model: the two bodies
+/// (their zones, B's face normal, B's dummy), the wall struck instead of
+/// car B, B's occupant station, and the zone-to-zone friction. A view
+/// built by `Model::scene`, so that the contact names
+/// nothing of the model that holds it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Scene<'a> {
+    /// Car A, the striking car.
+    pub a: &'a Body,
+    /// Car B, or the wall's body under a barrier.
+    pub b: &'a Body,
+    /// The rigid wall struck instead of car B.
+    pub barrier: Option<&'a Barrier>,
+    /// Car B's occupant station.
+    pub station: &'a Station,
+    /// Zone-to-zone friction coefficient [-].
+    pub mu_contact: f64,
+    /// Regularisation speed of the contact friction [m/s].
+    pub v_eps_contact: f64,
+}
+
+impl Scene<'_> {
+    /// Where the stations' observed largest crushes start in the state
+    /// (after the mechanical states, the ledger and the zones' energies).
+    #[inline]
+    pub fn peaks_offset(&self) -> usize {
+        idx::Q_ZONES + self.a.zones.len() + self.b.zones.len()
+    }
+}
+
+/// One contact model: the implementing type holds its parameters (part of
+/// the immutable model), [`ContactModel::Memory`] what a run carries from
+/// step to step, [`ContactModel::Scratch`] what its evaluations reuse. The
+/// run is generic over it: a memory and a scratch are always of the model
+/// they are evaluated with.
+pub(crate) trait ContactModel: Sync + std::fmt::Debug {
+    /// A run's contact memory: what the forces depend on besides the pose.
+    type Memory: Clone + std::fmt::Debug;
+    /// The scratch space of the model's evaluations, reused between calls
+    /// (it holds what the last evaluation found, read by the commits).
+    type Scratch: Clone + std::fmt::Debug;
+
+    /// The virgin memory (`envelope_only`: under the paper's global rule,
+    /// before its instant, every unit follows its loading curve).
+    fn memory(&self, envelope_only: bool) -> Self::Memory;
+
+    /// Copies `from` into `into` without allocating (same model).
+    fn copy_memory(into: &mut Self::Memory, from: &Self::Memory);
+
+    /// Fresh scratch for evaluations in `sc`.
+    fn scratch(&self, sc: &Scene) -> Self::Scratch;
+
+    /// Evaluates the contact at the relative pose `rel`: fills `out` (in
+    /// B's frame for the force; the caller turns it global), adds the zone,
+    /// damper and friction powers to `dy`'s quadratures, and returns the
+    /// resultant. `full`: a step end or an output time, where the depth
+    /// flags (and the profile of A's face) are wanted too.
+    #[allow(clippy::too_many_arguments)]
+    fn eval(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        y: &[f64],
+        mem: &Self::Memory,
+        full: bool,
+        out: &mut ContactOut,
+        s: &mut Self::Scratch,
+        dy: &mut [f64],
+    ) -> Resultant;
+
+    /// The units (zone-pair elements or B stations) that carry a normal
+    /// force in the last evaluation held by `s`, appended to `into`.
+    fn loaded_units(s: &Self::Scratch, into: &mut Vec<usize>);
+
+    /// Whether any of `units` carries a normal force at `rel`, at the cost
+    /// of those units only. `s` supplies what is fixed per model.
+    fn any_loaded(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        mem: &Self::Memory,
+        s: &Self::Scratch,
+        units: &[usize],
+    ) -> bool;
+
+    /// The resultant contact force on A \[N\] at `rel`, in B's frame.
+    fn contact_force(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        mem: &Self::Memory,
+        s: &Self::Scratch,
+    ) -> Vec2;
+
+    /// The sum of the units' normal forces \[N\] at `rel`.
+    fn normal_sum(&self, sc: &Scene, rel: &Relative, mem: &Self::Memory, s: &Self::Scratch) -> f64;
+
+    /// B zone `j`'s deformation area [m^2] at `rel`, from that zone's units only.
+    fn zone_area_b(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        mem: &Self::Memory,
+        s: &Self::Scratch,
+        j: usize,
+    ) -> f64;
+
+    /// The intrusion at the occupant station [m] at `rel`, from the
+    /// station's units only.
+    fn station_intrusion(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        mem: &Self::Memory,
+        s: &Self::Scratch,
+    ) -> f64;
+
+    /// Commits the memory after an accepted step under the per-unit rule
+    /// (docs/model.md section 4): what has unloaded keeps its largest
+    /// deformation. `s` holds the evaluation at the step's end, `y` the
+    /// state there. Returns whether the forces there changed with the
+    /// memory (then the derivative at the step's end must be evaluated again).
+    fn commit_step(
+        &self,
+        sc: &Scene,
+        s: &Self::Scratch,
+        y: &mut [f64],
+        mem: &mut Self::Memory,
+    ) -> bool;
+
+    /// Under the paper's global rule, before its instant: `peak` follows
+    /// every loaded unit's largest deformation while the forces stay on the
+    /// loading curves; `mem` takes the solver hints from it.
+    fn track_peaks(
+        &self,
+        sc: &Scene,
+        s: &Self::Scratch,
+        peak: &mut Self::Memory,
+        mem: &mut Self::Memory,
+    );
+
+    /// The paper's global rule at its instant: every loaded unit turns to
+    /// restitution from the deformation it has now (`y` the state there).
+    fn switch_to_restitution(
+        &self,
+        sc: &Scene,
+        s: &Self::Scratch,
+        y: &mut [f64],
+        mem: &mut Self::Memory,
+    );
+
+    /// The crush profiles of A's and B's faces \[m\], one value per
+    /// station, as of the last full evaluation (`None` without stations).
+    fn profiles(_s: &Self::Scratch) -> Option<(&[f64], &[f64])> {
+        None
     }
 
-    /// Copies `other` into `self` without allocating (same model).
-    pub fn copy_from(&mut self, other: &ContactMemory) {
-        match (self, other) {
-            (ContactMemory::ZonePairs(a), ContactMemory::ZonePairs(b)) => {
-                a.springs.copy_from_slice(&b.springs);
-                a.hints.copy_from_slice(&b.hints);
-            }
-            (ContactMemory::Profile(a), ContactMemory::Profile(b)) => {
-                a.a.copy_from_slice(&b.a);
-                a.b.copy_from_slice(&b.b);
-                a.loading_a.copy_from_slice(&b.loading_a);
-                a.hints.copy_from_slice(&b.hints);
-                a.envelope_only = b.envelope_only;
-                a.rest_b.copy_from_slice(&b.rest_b);
-            }
-            (a, b) => *a = b.clone(),
-        }
+    /// B's crush rate at each station [m/s] as of the last full evaluation
+    /// (`None` without stations).
+    fn profile_rates(_s: &Self::Scratch) -> Option<&[f64]> {
+        None
     }
+
+    /// B's stations' largest crushes in `mem` \[m\] (empty without stations).
+    fn peak_crushes(_mem: &Self::Memory) -> Vec<f64> {
+        Vec::new()
+    }
+
+    /// The zone-pair elements' outputs of the last evaluation (empty for
+    /// a model without elements).
+    fn elements(_s: &Self::Scratch) -> &[ElementOut] {
+        &[]
+    }
+
+    /// The zone-pair model with its memory and scratch, for the search of
+    /// a spring's peak inside a step (`None` for a model without springs).
+    fn springs<'a>(&'a self, _mem: &'a Self::Memory, _s: &'a Self::Scratch) -> Option<Springs<'a>> {
+        None
+    }
+}
+
+/// The zone-pair model, its memory and its scratch, as the search of a
+/// spring's peak reads them.
+#[derive(Clone, Copy)]
+pub(crate) struct Springs<'a> {
+    /// The model.
+    pub zp: &'a ZonePairs,
+    /// Its memory.
+    pub mem: &'a Memories,
+    /// Its scratch (its fixed part: the boxes and edges of B's zones).
+    pub s: &'a zone_pairs::Scratch,
 }
 
 /// What one evaluation of the contact finds, common to both models.
@@ -108,7 +277,7 @@ pub struct ContactOut {
 }
 
 impl ContactOut {
-    pub(crate) fn new(m: &Model) -> Self {
+    pub(crate) fn new(m: &Scene) -> Self {
         let (na, nb) = (m.a.zones.len(), m.b.zones.len());
         ContactOut {
             zone_p_a: vec![0.0; na],
@@ -202,231 +371,82 @@ impl Relative {
     }
 }
 
-/// The scratch space of one model's evaluations, reused between calls.
-#[derive(Clone, Debug)]
-pub(crate) enum Scratch {
-    ZonePairs(zone_pairs::Scratch),
-    Profile(profile::Scratch),
-}
-
-impl Scratch {
-    pub fn new(m: &Model) -> Self {
-        match &m.contact {
-            Contact::ZonePairs(zp) => Scratch::ZonePairs(zone_pairs::Scratch::new(m, zp)),
-            Contact::Profile(p) => Scratch::Profile(profile::Scratch::new(p)),
-        }
-    }
-}
-
-/// Evaluates the contact at the relative pose `rel`: fills `out` (in B's
-/// frame for the force; the caller turns it global), adds the zone, damper
-/// and friction powers to `dy`'s quadratures, and returns the resultant.
-/// `full`: a step end or an output time, where the depth flags (and the
-/// profile of A's face) are wanted too.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn eval(
-    m: &Model,
-    rel: &Relative,
-    y: &[f64],
-    mem: &ContactMemory,
-    full: bool,
-    out: &mut ContactOut,
-    scratch: &mut Scratch,
-    dy: &mut [f64],
-) -> Resultant {
-    match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            zone_pairs::eval(m, zp, rel, mem, full, out, s, dy)
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::eval(m, p, rel, y, mem, full, out, s, dy)
-        }
-        _ => unreachable!("a contact memory of another model"),
-    }
-}
-
 /// The units (zone-pair elements or B stations) that carry a normal force
-/// in the last evaluation held by `scratch`, into `into`.
-pub(crate) fn loaded_units(scratch: &Scratch, into: &mut Vec<usize>) {
+/// in the last evaluation held by `s`, into `into`.
+pub(crate) fn loaded_units<C: ContactModel>(s: &C::Scratch, into: &mut Vec<usize>) {
     into.clear();
-    match scratch {
-        Scratch::ZonePairs(s) => into.extend((0..s.el.len()).filter(|&e| s.el[e].force > 0.0)),
-        Scratch::Profile(s) => s.loaded(into),
-    }
+    C::loaded_units(s, into);
 }
 
-/// Whether any of `units` carries a normal force at `y`, as [`eval`] finds
-/// it, at the cost of those units only (the searches of the contact's start
-/// and end). `scratch` supplies what is fixed per model.
-pub(crate) fn any_loaded(
-    m: &Model,
+/// Whether any of `units` carries a normal force at `y`, as
+/// [`ContactModel::eval`] finds it, at the cost of those units only (the
+/// searches of the contact's start and end).
+pub(crate) fn any_loaded<C: ContactModel>(
+    c: &C,
+    sc: &Scene,
     y: &[f64],
-    mem: &ContactMemory,
-    scratch: &Scratch,
+    mem: &C::Memory,
+    s: &C::Scratch,
     units: &[usize],
 ) -> bool {
-    let rel = Relative::at(y);
-    match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            zone_pairs::any_loaded(m, zp, &rel, mem, s, units)
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
-            profile::Pose { p, rel: &rel, mem }.any_loaded(units)
-        }
-        _ => unreachable!("a contact memory of another model"),
-    }
+    c.any_loaded(sc, &Relative::at(y), mem, s, units)
 }
 
-/// The resultant contact force on A \[N\], global frame, at `y`, as [`eval`]
-/// finds it, without the rest of the derivative (for the search of its peak).
-pub(crate) fn contact_force(m: &Model, y: &[f64], mem: &ContactMemory, scratch: &Scratch) -> Vec2 {
+/// The resultant contact force on A \[N\], global frame, at `y`, as
+/// [`ContactModel::eval`] finds it, without the rest of the derivative (for
+/// the search of its peak).
+pub(crate) fn contact_force<C: ContactModel>(
+    c: &C,
+    sc: &Scene,
+    y: &[f64],
+    mem: &C::Memory,
+    s: &C::Scratch,
+) -> Vec2 {
     let sb = BodyState::read(y, 1);
     let rel = Relative::new(&BodyState::read(y, 0), &sb);
-    let f = match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            zone_pairs::contact_force(m, zp, &rel, mem, s)
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
-            profile::Pose { p, rel: &rel, mem }.contact_force(m)
-        }
-        _ => unreachable!("a contact memory of another model"),
-    };
-    sb.g(f)
+    sb.g(c.contact_force(sc, &rel, mem, s))
 }
 
-/// The sum of the units' normal forces \[N\] at `y`, as [`eval`] finds
-/// it (for the search of the contact's end at a fraction of its peak).
-pub(crate) fn normal_sum(m: &Model, y: &[f64], mem: &ContactMemory, scratch: &Scratch) -> f64 {
-    let rel = Relative::at(y);
-    match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            zone_pairs::normal_sum(m, zp, &rel, mem, s)
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
-            profile::Pose { p, rel: &rel, mem }.normal_sum()
-        }
-        _ => unreachable!("a contact memory of another model"),
-    }
-}
-
-/// B zone `j`'s deformation area [m^2] at `y`, as [`eval`] finds it, from
-/// that zone's units only (for the searches of its threshold crossing).
-pub(crate) fn zone_area_b(
-    m: &Model,
+/// The sum of the units' normal forces \[N\] at `y`, as
+/// [`ContactModel::eval`] finds it (for the search of the contact's end at
+/// a fraction of its peak).
+pub(crate) fn normal_sum<C: ContactModel>(
+    c: &C,
+    sc: &Scene,
     y: &[f64],
-    mem: &ContactMemory,
-    scratch: &Scratch,
+    mem: &C::Memory,
+    s: &C::Scratch,
+) -> f64 {
+    c.normal_sum(sc, &Relative::at(y), mem, s)
+}
+
+/// B zone `j`'s deformation area [m^2] at `y`, as [`ContactModel::eval`]
+/// finds it, from that zone's units only (for the searches of its
+/// threshold crossing).
+pub(crate) fn zone_area_b<C: ContactModel>(
+    c: &C,
+    sc: &Scene,
+    y: &[f64],
+    mem: &C::Memory,
+    s: &C::Scratch,
     j: usize,
 ) -> f64 {
-    let rel = Relative::at(y);
-    match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            zone_pairs::zone_area_b(m, zp, &rel, mem, s, j)
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
-            profile::Pose { p, rel: &rel, mem }.zone_area_b(j)
-        }
-        _ => unreachable!("a contact memory of another model"),
-    }
+    c.zone_area_b(sc, &Relative::at(y), mem, s, j)
 }
 
 /// The intrusion at the occupant station [m] and the door-to-hip gap [m] at
-/// `y`, as [`eval`] finds them, from the station's units only.
-pub(crate) fn station_gap(
-    m: &Model,
+/// `y`, as [`ContactModel::eval`] finds them, from the station's units only.
+pub(crate) fn station_gap<C: ContactModel>(
+    c: &C,
+    sc: &Scene,
     y: &[f64],
-    mem: &ContactMemory,
-    scratch: &Scratch,
+    mem: &C::Memory,
+    s: &C::Scratch,
 ) -> (f64, f64) {
     let sb = BodyState::read(y, 1);
     let rel = Relative::new(&BodyState::read(y, 0), &sb);
-    let delta = match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            zone_pairs::station_intrusion_at(m, zp, &rel, mem, s)
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(_)) => {
-            profile::Pose { p, rel: &rel, mem }.station_intrusion()
-        }
-        _ => unreachable!("a contact memory of another model"),
-    };
-    let st = &m.station;
-    let (e, _) = dummy_offset(&m.b, &sb);
+    let delta = c.station_intrusion(sc, &rel, mem, s);
+    let st = sc.station;
+    let (e, _) = dummy_offset(sc.b, &sb);
     (delta, st.gap0 - delta - e.dot(st.toward_door))
-}
-
-/// Commits the memory after an accepted step under the per-unit rule
-/// (docs/model.md section 4): what has unloaded keeps its largest deformation.
-/// `scratch` holds the evaluation at the step's end. Returns whether the
-/// forces there changed with the memory (then the derivative at the step's
-/// end must be evaluated again).
-pub(crate) fn commit_step(
-    m: &Model,
-    scratch: &Scratch,
-    y: &mut [f64],
-    mem: &mut ContactMemory,
-) -> bool {
-    match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            // Committed at the shares, which keeps the forces.
-            zone_pairs::commit_peaks(m, zp, s, mem);
-            false
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::commit(m, p, s, y, mem)
-        }
-        _ => unreachable!("a contact memory of another model"),
-    }
-}
-
-/// Under the paper's global rule, before its instant: `peak` follows every
-/// loaded unit's largest deformation while the forces stay on the loading
-/// curves; `mem` takes the solver hints from it.
-pub(crate) fn track_peaks(
-    m: &Model,
-    scratch: &Scratch,
-    y: &[f64],
-    peak: &mut ContactMemory,
-    mem: &mut ContactMemory,
-) {
-    match (&m.contact, peak, mem, scratch) {
-        (
-            Contact::ZonePairs(zp),
-            ContactMemory::ZonePairs(peak),
-            ContactMemory::ZonePairs(mem),
-            Scratch::ZonePairs(s),
-        ) => {
-            zone_pairs::commit(m, zp, s, peak);
-            mem.hints.copy_from_slice(&peak.hints);
-        }
-        (Contact::Profile(_), _, ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            // Before the instant the stations stay on their envelopes; only
-            // the solver's first guesses follow them.
-            let _ = y;
-            for k in 0..mem.hints.len() {
-                if let Some(f) = s.hint(k) {
-                    mem.hints[k] = f;
-                }
-            }
-        }
-        _ => unreachable!("a contact memory of another model"),
-    }
-}
-
-/// The paper's global rule at its instant: every loaded unit turns to
-/// restitution from the deformation it has now (`y` the state there).
-pub(crate) fn switch_to_restitution(
-    m: &Model,
-    scratch: &Scratch,
-    y: &mut [f64],
-    mem: &mut ContactMemory,
-) {
-    match (&m.contact, mem, scratch) {
-        (Contact::ZonePairs(zp), ContactMemory::ZonePairs(mem), Scratch::ZonePairs(s)) => {
-            zone_pairs::switch_to_restitution(m, zp, s, mem)
-        }
-        (Contact::Profile(p), ContactMemory::Profile(mem), Scratch::Profile(s)) => {
-            profile::switch_to_restitution(m, p, s, y, mem)
-        }
-        _ => unreachable!("a contact memory of another model"),
-    }
 }

@@ -4,11 +4,10 @@
 //! zones' characteristics in series give the force, and the direction is
 //! normal to the chord through the boundaries' crossing points.
 
-use super::{ContactOut, Relative, Resultant};
+use super::{ContactModel, ContactOut, Relative, Resultant, Scene, Springs};
 use crate::body::ZoneGeom;
 use crate::geometry::{AxisEdge, Clipped, Vec2, axis_edges, bbox, clip, clip_axis_into};
 use crate::layout::idx;
-use crate::model::Model;
 use crate::smooth::tanh_ratio;
 use broadside_zones::{Hysteresis, Memory, Split, Zone, ZoneModel, series_split};
 
@@ -105,6 +104,12 @@ impl Memories {
             hints: vec![f64::NAN; zp.elements.len()],
         }
     }
+
+    /// Copies `other` into `self` without allocating (same model).
+    pub fn copy_from(&mut self, other: &Memories) {
+        self.springs.copy_from_slice(&other.springs);
+        self.hints.copy_from_slice(&other.hints);
+    }
 }
 
 /// What a force evaluation finds out about one contact element.
@@ -159,7 +164,7 @@ pub(crate) struct Scratch {
 }
 
 impl Scratch {
-    pub fn new(m: &Model, zp: &ZonePairs) -> Self {
+    pub fn new(m: &Scene, zp: &ZonePairs) -> Self {
         let na = m.a.zones.len();
         Scratch {
             el: vec![ElementOut::unloaded(&[Memory::default(); 2], f64::NAN); zp.elements.len()],
@@ -227,7 +232,7 @@ fn rigid_split(a: &ZoneModel, ma: &Memory, p: f64) -> Split {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn contact(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     e: usize,
     geo: PairGeom,
@@ -329,7 +334,7 @@ struct ElementForce {
 }
 
 #[inline]
-fn element_force(m: &Model, el: &Element, rel: &Relative, c: &Loaded) -> ElementForce {
+fn element_force(m: &Scene, el: &Element, rel: &Relative, c: &Loaded) -> ElementForce {
     let (f_n, v_n, v_t) = normal_force(el, rel, c);
     let fric = v_t.scale(-m.mu_contact * f_n * tanh_ratio(v_t.norm(), m.v_eps_contact));
     ElementForce {
@@ -344,7 +349,7 @@ fn element_force(m: &Model, el: &Element, rel: &Relative, c: &Loaded) -> Element
 /// The zone-pair contact at `rel` (see [`super::eval`]).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn eval(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     rel: &Relative,
     mem: &Memories,
@@ -445,7 +450,7 @@ pub(crate) fn eval(
 /// (`point`, their force-weighted sum [N m]), the depth flags
 /// (`want_depth`), the intrusion at the occupant station and its rate.
 fn finish_out(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     outs: &[ElementOut],
     want_depth: bool,
@@ -477,7 +482,7 @@ fn finish_out(
 /// Element `e`'s contact at the relative pose `rel`, on its own (the
 /// partial evaluations below): A's zone placed, its box, then [`contact`].
 fn contact_alone(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     rel: &Relative,
     mem: &Memories,
@@ -498,7 +503,7 @@ fn contact_alone(
 
 /// The resultant contact force on A \[N\] in B's frame.
 pub(crate) fn contact_force(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     rel: &Relative,
     mem: &Memories,
@@ -516,7 +521,7 @@ pub(crate) fn contact_force(
 
 /// The sum of the elements' normal forces \[N\].
 pub(crate) fn normal_sum(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     rel: &Relative,
     mem: &Memories,
@@ -531,7 +536,7 @@ pub(crate) fn normal_sum(
 
 /// Whether any of the elements `elements` carries a normal force.
 pub(crate) fn any_loaded(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     rel: &Relative,
     mem: &Memories,
@@ -550,7 +555,7 @@ pub(crate) fn any_loaded(
 /// the cost of that one element: the searches for a spring's peak need
 /// nothing else.
 pub(crate) fn element_shares(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     y: &[f64],
     mem: &Memories,
@@ -576,14 +581,14 @@ pub(crate) fn element_shares(
 /// The intrusion at the occupant station [m] from the deformation areas of
 /// its two zones [m^2] (the contour between their centres, Fig. 16).
 #[inline]
-fn station_intrusion(m: &Model, zp: &ZonePairs, p_j0: f64, p_j1: f64) -> f64 {
+fn station_intrusion(m: &Scene, zp: &ZonePairs, p_j0: f64, p_j1: f64) -> f64 {
     let (wa, wb) = (m.b.zones[zp.j0].width_m, m.b.zones[zp.j1].width_m);
     (1.0 - zp.w1) * p_j0 / wa + zp.w1 * p_j1 / wb
 }
 
 /// B zone `j`'s deformation area [m^2] from that zone's elements only.
 pub(crate) fn zone_area_b(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     rel: &Relative,
     mem: &Memories,
@@ -606,7 +611,7 @@ pub(crate) fn zone_area_b(
 
 /// The intrusion at the occupant station [m] from the station's zones only.
 pub(crate) fn station_intrusion_at(
-    m: &Model,
+    m: &Scene,
     zp: &ZonePairs,
     rel: &Relative,
     mem: &Memories,
@@ -624,7 +629,7 @@ pub(crate) fn station_intrusion_at(
 /// Record every loaded spring's current share as its largest deformation
 /// (the memory grows, never shrinks); used to keep the real peaks while the
 /// paper's global rule holds the springs on their loading curves.
-pub(crate) fn commit(m: &Model, zp: &ZonePairs, s: &Scratch, mem: &mut Memories) {
+pub(crate) fn commit(m: &Scene, zp: &ZonePairs, s: &Scratch, mem: &mut Memories) {
     for (e, el) in zp.elements.iter().enumerate() {
         let out = &s.el[e];
         if out.spring > 0.0 {
@@ -642,7 +647,7 @@ pub(crate) fn commit(m: &Model, zp: &ZonePairs, s: &Scratch, mem: &mut Memories)
 /// left alone: on the envelope the memory does not matter, and committing it
 /// would put the state exactly on the memory's knee, where the slope (and so
 /// the split of the area rate between the springs) is ambiguous.
-pub(crate) fn commit_peaks(m: &Model, zp: &ZonePairs, s: &Scratch, mem: &mut Memories) {
+pub(crate) fn commit_peaks(m: &Scene, zp: &ZonePairs, s: &Scratch, mem: &mut Memories) {
     for (e, el) in zp.elements.iter().enumerate() {
         let out = &s.el[e];
         if out.spring > 0.0 {
@@ -660,7 +665,7 @@ pub(crate) fn commit_peaks(m: &Model, zp: &ZonePairs, s: &Scratch, mem: &mut Mem
 }
 
 /// The paper's rule at its instant: every loaded spring turns to restitution.
-pub(crate) fn switch_to_restitution(m: &Model, zp: &ZonePairs, s: &Scratch, mem: &mut Memories) {
+pub(crate) fn switch_to_restitution(m: &Scene, zp: &ZonePairs, s: &Scratch, mem: &mut Memories) {
     for (e, el) in zp.elements.iter().enumerate() {
         if s.el[e].spring > 0.0 {
             let [sa, sb] = s.el[e].share;
@@ -669,5 +674,99 @@ pub(crate) fn switch_to_restitution(m: &Model, zp: &ZonePairs, s: &Scratch, mem:
                 m.b.zones[el.b].model.memory_at(sb),
             ];
         }
+    }
+}
+
+impl ContactModel for ZonePairs {
+    type Memory = Memories;
+    type Scratch = Scratch;
+
+    fn memory(&self, _envelope_only: bool) -> Memories {
+        // Under the paper's rule the springs are held on their loading
+        // curves by the run (which commits only the peaks it tracks).
+        Memories::new(self)
+    }
+
+    fn copy_memory(into: &mut Memories, from: &Memories) {
+        into.copy_from(from);
+    }
+
+    fn scratch(&self, sc: &Scene) -> Scratch {
+        Scratch::new(sc, self)
+    }
+
+    fn eval(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        _y: &[f64],
+        mem: &Memories,
+        full: bool,
+        out: &mut ContactOut,
+        s: &mut Scratch,
+        dy: &mut [f64],
+    ) -> Resultant {
+        eval(sc, self, rel, mem, full, out, s, dy)
+    }
+
+    fn loaded_units(s: &Scratch, into: &mut Vec<usize>) {
+        into.extend((0..s.el.len()).filter(|&e| s.el[e].force > 0.0));
+    }
+
+    fn any_loaded(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        mem: &Memories,
+        s: &Scratch,
+        units: &[usize],
+    ) -> bool {
+        any_loaded(sc, self, rel, mem, s, units)
+    }
+
+    fn contact_force(&self, sc: &Scene, rel: &Relative, mem: &Memories, s: &Scratch) -> Vec2 {
+        contact_force(sc, self, rel, mem, s)
+    }
+
+    fn normal_sum(&self, sc: &Scene, rel: &Relative, mem: &Memories, s: &Scratch) -> f64 {
+        normal_sum(sc, self, rel, mem, s)
+    }
+
+    fn zone_area_b(
+        &self,
+        sc: &Scene,
+        rel: &Relative,
+        mem: &Memories,
+        s: &Scratch,
+        j: usize,
+    ) -> f64 {
+        zone_area_b(sc, self, rel, mem, s, j)
+    }
+
+    fn station_intrusion(&self, sc: &Scene, rel: &Relative, mem: &Memories, s: &Scratch) -> f64 {
+        station_intrusion_at(sc, self, rel, mem, s)
+    }
+
+    fn commit_step(&self, sc: &Scene, s: &Scratch, _y: &mut [f64], mem: &mut Memories) -> bool {
+        // Committed at the shares, which keeps the forces.
+        commit_peaks(sc, self, s, mem);
+        false
+    }
+
+    fn track_peaks(&self, sc: &Scene, s: &Scratch, peak: &mut Memories, mem: &mut Memories) {
+        commit(sc, self, s, peak);
+        mem.hints.copy_from_slice(&peak.hints);
+    }
+
+    fn switch_to_restitution(&self, sc: &Scene, s: &Scratch, _y: &mut [f64], mem: &mut Memories) {
+        switch_to_restitution(sc, self, s, mem)
+    }
+
+    fn elements(s: &Scratch) -> &[ElementOut] {
+        &s.el
+    }
+
+    fn springs<'a>(&'a self, mem: &'a Memories, s: &'a Scratch) -> Option<Springs<'a>> {
+        Some(Springs { zp: self, mem, s })
     }
 }

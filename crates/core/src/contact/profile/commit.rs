@@ -11,7 +11,7 @@ use super::{FaceProfile, Profile, ProfileMemory, Scratch};
 /// at the step's end changed with the memory: a station that peaked inside
 /// the step finds itself on its unloading branch, below the peak it kept.
 pub(crate) fn commit(
-    m: &crate::model::Model,
+    m: &crate::contact::Scene,
     p: &Profile,
     s: &Scratch,
     y: &mut [f64],
@@ -96,7 +96,7 @@ pub(super) fn rest_areas(b: &FaceProfile, mem: &mut ProfileMemory) {
 /// restitution from its crush now (`y` the state there, whose observers
 /// are set to it).
 pub(crate) fn switch_to_restitution(
-    m: &crate::model::Model,
+    m: &crate::contact::Scene,
     p: &Profile,
     s: &Scratch,
     y: &mut [f64],

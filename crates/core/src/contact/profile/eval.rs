@@ -127,7 +127,7 @@ impl Scratch {
 }
 
 /// The observed largest crushes of B's stations in the state `y`.
-pub(crate) fn observed<'a>(m: &crate::model::Model, p: &Profile, y: &'a [f64]) -> &'a [f64] {
+pub(crate) fn observed<'a>(m: &crate::contact::Scene, p: &Profile, y: &'a [f64]) -> &'a [f64] {
     let off = m.peaks_offset();
     &y[off..off + p.b.len()]
 }
@@ -155,7 +155,7 @@ pub(super) const PULL_S: f64 = 2e-3;
 /// The friction force on A along B's face \[N\] of a column with normal
 /// force `f_n` \[N\] sliding at `v_t` [m/s].
 #[inline]
-pub(super) fn friction(m: &crate::model::Model, f_n: f64, v_t: f64) -> f64 {
+pub(super) fn friction(m: &crate::contact::Scene, f_n: f64, v_t: f64) -> f64 {
     -m.mu_contact * f_n * tanh_ratio(v_t, m.v_eps_contact) * v_t
 }
 
@@ -181,7 +181,7 @@ impl Sums {
     #[inline]
     pub(super) fn add(
         &mut self,
-        m: &crate::model::Model,
+        m: &crate::contact::Scene,
         p: &Profile,
         rel: &Relative,
         law: &StationLaw,
@@ -234,7 +234,7 @@ impl Sums {
 /// (whose tail holds the stations' largest crushes, whose rates this fills in `dy`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn eval(
-    m: &crate::model::Model,
+    m: &crate::contact::Scene,
     p: &Profile,
     rel: &Relative,
     y: &[f64],
@@ -279,7 +279,7 @@ pub(crate) fn eval(
 /// adds up their columns.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn sweep(
-    m: &crate::model::Model,
+    m: &crate::contact::Scene,
     p: &Profile,
     rel: &Relative,
     e: &Edge,
@@ -328,7 +328,7 @@ pub(super) fn sweep(
 /// How the largest crush of each station facing A grows (into `dy`); the
 /// unloaded ones at rest at their permanent sets in `s`.
 pub(super) fn observer_rates(
-    m: &crate::model::Model,
+    m: &crate::contact::Scene,
     p: &Profile,
     y: &[f64],
     pk: &MemoryView,
@@ -508,7 +508,7 @@ impl Pose<'_> {
     }
 
     /// The resultant contact force on A \[N\] in B's frame (`m` for the friction).
-    pub(crate) fn contact_force(&self, m: &crate::model::Model) -> Vec2 {
+    pub(crate) fn contact_force(&self, m: &crate::contact::Scene) -> Vec2 {
         let mut f = Vec2::ZERO;
         self.sweep(
             self.facing(),

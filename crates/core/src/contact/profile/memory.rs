@@ -60,6 +60,16 @@ impl ProfileMemory {
             rest_b: vec![0.0; p.b.laws.len()],
         }
     }
+
+    /// Copies `other` into `self` without allocating (same model).
+    pub fn copy_from(&mut self, other: &ProfileMemory) {
+        self.a.copy_from_slice(&other.a);
+        self.b.copy_from_slice(&other.b);
+        self.loading_a.copy_from_slice(&other.loading_a);
+        self.hints.copy_from_slice(&other.hints);
+        self.envelope_only = other.envelope_only;
+        self.rest_b.copy_from_slice(&other.rest_b);
+    }
 }
 
 /// The unloaded memory: a station on its loading envelope.

@@ -33,6 +33,7 @@
 //! unloading branch, and kept while `c_k` holds.
 
 mod commit;
+mod contact_model;
 mod eval;
 mod face;
 mod memory;

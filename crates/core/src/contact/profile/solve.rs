@@ -1055,10 +1055,10 @@ fn point(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::{Contact, ContactMemory};
-    use crate::rhs::{Derived, eval};
+    use crate::contact::Contact;
+    use crate::rhs::Derived;
     use crate::spec::ContactModelKind;
-    use crate::tests::{committed_beyond, paper, pushed_in, zoned};
+    use crate::tests::{Laws, paper, pushed_in, virgin, zoned};
 
     /// Every B station the fast kernel solves, solved by both kernels at
     /// the states of `m` pushed in (virgin, on the unloading branch, and on
@@ -1072,15 +1072,13 @@ mod tests {
         let (mut fast, mut general) = (0, 0);
         let mut d = Derived::new(m);
         let mut dy = vec![0.0; crate::state::state_len(m)];
+        let (f, _, mut s) = virgin(m, &**p);
         for y in pushed_in(m, turned) {
-            let virgin = ContactMemory::new(m);
-            eval(m, &y, &virgin, false, &mut d, &mut dy);
-            let beyond = committed_beyond(m, &d, &virgin);
-            let envelope = ContactMemory::Profile(super::super::ProfileMemory::new(p, true));
+            let (_, virgin, _) = virgin(m, &**p);
+            f.eval(&y, &virgin, false, &mut d, &mut s, &mut dy);
+            let beyond = p.committed_beyond(&f.sc, &s, &virgin);
+            let envelope = super::super::ProfileMemory::new(p, true);
             for mem in [&virgin, &beyond, &envelope] {
-                let ContactMemory::Profile(mem) = mem else {
-                    unreachable!("a crush-profile memory")
-                };
                 let pk = MemoryView::of(mem);
                 let rel = Relative::at(&y);
                 let Some(edge) = Edge::new(p, &rel) else {

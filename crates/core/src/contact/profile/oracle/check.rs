@@ -1,7 +1,7 @@
 //! The fast kernel against the oracle on the states of a run.
 
-use super::super::{ProfileMemory, Scratch};
-use crate::contact::{Contact, ContactMemory, ContactOut, Relative, Resultant};
+use super::super::{Profile, ProfileMemory, Scratch};
+use crate::contact::{Contact, ContactOut, Relative, Resultant, Scene};
 use crate::error::SimError;
 use crate::layout::idx;
 use crate::model::Model;
@@ -51,10 +51,14 @@ struct Eval {
     s: Scratch,
 }
 
-fn evaluate(m: &Model, y: &[f64], mem: &ProfileMemory, full: bool, oracle: bool) -> Eval {
-    let Contact::Profile(p) = &m.contact else {
-        unreachable!("checked by the caller")
-    };
+fn evaluate(
+    (sc, p): (&Scene, &Profile),
+    y: &[f64],
+    mem: &ProfileMemory,
+    full: bool,
+    oracle: bool,
+) -> Eval {
+    let m = sc;
     let rel = Relative::at(y);
     let mut out = ContactOut::new(m);
     let mut s = Scratch::new(p);
@@ -75,20 +79,20 @@ fn evaluate(m: &Model, y: &[f64], mem: &ProfileMemory, full: bool, oracle: bool)
 /// profiles of both faces. The depth flags and the loaded stations must
 /// agree exactly; a disagreement there counts as infinite.
 pub fn compare_kernels(m: &Model, every: usize) -> Result<Mismatch, SimError> {
-    assert!(
-        matches!(m.contact, Contact::Profile(_)),
-        "the kernel oracle compares crush-profile runs"
-    );
+    let Contact::Profile(p) = &m.contact else {
+        panic!("the kernel oracle compares crush-profile runs")
+    };
+    let sc = m.scene();
     let mut mm = Mismatch::default();
-    for (i, (y, mem, _door)) in crate::run::accepted_states(m, every)?.iter().enumerate() {
-        let ContactMemory::Profile(mem) = mem else {
-            unreachable!("a crush-profile run")
-        };
+    for (i, (y, mem, _door)) in crate::run::accepted_states(m, &**p, every)?
+        .iter()
+        .enumerate()
+    {
         mm.states += 1;
         for full in [false, true] {
             let (a, b) = (
-                evaluate(m, y, mem, full, false),
-                evaluate(m, y, mem, full, true),
+                evaluate((&sc, p), y, mem, full, false),
+                evaluate((&sc, p), y, mem, full, true),
             );
             let f = |r: &Resultant| vec![r.force.x, r.force.y];
             mm.offer("force", i, full, &f(&a.res), &f(&b.res));

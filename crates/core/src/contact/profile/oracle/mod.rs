@@ -21,7 +21,7 @@ use solve::Edge;
 /// (whose tail holds the stations' largest crushes, whose rates this fills in `dy`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn eval(
-    m: &crate::model::Model,
+    m: &crate::contact::Scene,
     p: &Profile,
     rel: &Relative,
     y: &[f64],
