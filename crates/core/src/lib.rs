@@ -24,10 +24,15 @@
 //! by its file: `model.rs` (the model) with its parts in `body.rs`,
 //! `compile.rs` (the spec checked and built into the model), `layout.rs`
 //! (where each quantity sits in the state vector), `state.rs` (a run's state
-//! and its energies), `contact/` (both models), `tyres.rs`, `occupant.rs`,
-//! `rhs.rs` (the forces assembled), `dopri.rs` (the
+//! and its energies), `contact/` (both models: each one type, with its
+//! memory and scratch as the types that go with it, reading what it needs
+//! of the model through a view of its parts, so that it names nothing of
+//! the model that holds it), `tyres.rs`, `occupant.rs`,
+//! `rhs.rs` (the forces assembled; [`Evaluator`] evaluates them outside a
+//! run), `dopri.rs` (the
 //! integrator), `events.rs` (roots and peaks inside a step), `run.rs` (the
-//! loop), `output.rs` (what a run reports).
+//! loop, generic over the contact model, which [`simulate`] picks out once),
+//! `output.rs` (what a run reports).
 //!
 //! ```
 //! use broadside_core::{simulate, test_models, Model, RunOptions};

@@ -51,15 +51,20 @@ fn simulate_with<C: ContactModel>(
     Ok(run.finish())
 }
 
-/// The states a run of `m` starts its accepted steps from, with the
-/// contact memory and the door's engagement there: every `every`-th step
-/// (for the kernel oracle's comparisons).
+/// A state a run starts an accepted step from, with the contact memory
+/// (of the model `C`) and the door's engagement there.
+#[cfg(any(test, feature = "oracle"))]
+pub(crate) type AcceptedState<C> = (Vec<f64>, <C as ContactModel>::Memory, bool);
+
+/// The states a run of `m` (whose contact model is `c`) starts its
+/// accepted steps from: every `every`-th step (for the kernel oracle's
+/// comparisons).
 #[cfg(any(test, feature = "oracle"))]
 pub(crate) fn accepted_states<C: ContactModel>(
     m: &Model,
     c: &C,
     every: usize,
-) -> Result<Vec<(Vec<f64>, C::Memory, bool)>, SimError> {
+) -> Result<Vec<AcceptedState<C>>, SimError> {
     let mut run = Run::new(m, c, RunOptions::default());
     let mut out = Vec::new();
     let mut steps = 0;
