@@ -24,10 +24,15 @@
 //! by its file: `model.rs` (the model) with its parts in `body.rs`,
 //! `compile.rs` (the spec checked and built into the model), `layout.rs`
 //! (where each quantity sits in the state vector), `state.rs` (a run's state
-//! and its energies), `contact/` (both models), `tyres.rs`, `occupant.rs`,
-//! `rhs.rs` (the forces assembled), `dopri.rs` (the
+//! and its energies), `contact/` (both models: each one type, with its
+//! memory and scratch as the types that go with it, reading what it needs
+//! of the model through a view of its parts, so that it names nothing of
+//! the model that holds it), `tyres.rs`, `occupant.rs`,
+//! `rhs.rs` (the forces assembled; [`Evaluator`] evaluates them outside a
+//! run), `dopri.rs` (the
 //! integrator), `events.rs` (roots and peaks inside a step), `run.rs` (the
-//! loop), `output.rs` (what a run reports).
+//! loop, generic over the contact model, which [`simulate`] picks out once),
+//! `output.rs` (what a run reports).
 //!
 //! ```
 //! use broadside_core::{simulate, test_models, Model, RunOptions};
@@ -80,12 +85,12 @@ pub use broadside_zones::CheckedCharacteristic;
 #[cfg(feature = "oracle")]
 #[doc(hidden)]
 pub use contact::profile::oracle::check::{Mismatch, compare_kernels};
-pub use contact::{Contact, ContactMemory, ContactOut};
+pub use contact::{Contact, ContactOut};
 pub use error::{SimError, SpecError};
 pub use layout::{BodyState, idx};
 pub use model::Model;
 pub use output::{CarSample, EnergyLedger, Metrics, RunOptions, RunOutput, Sample, ZoneMetrics};
-pub use rhs::{Derived, eval};
+pub use rhs::{Derived, Evaluator};
 pub use run::simulate;
 pub use spec::Spec;
 pub use state::{initial_state, kinetic_energy, seat_energy, state_len};
