@@ -23,7 +23,9 @@ pub(crate) fn commit(
     let tiny = 1e-9;
     for k in 0..p.b.len() {
         let inside = k >= s.range.0 && k < s.range.1 && s.loaded[k];
-        let observed = y[off + k];
+        // What the observer saw, but no more than the station's memory
+        // followed at the step's evaluations (see `Scratch::seen`).
+        let observed = y[off + k].min(s.seen_in(k, mem.step).max(mem.b[k].c_k));
         let peak = if inside {
             mem.hints[k] = s.frac[k];
             if s.rate_peak[k] > 0.0 {
@@ -78,6 +80,7 @@ pub(crate) fn commit(
         mem.loading_a[i] = loading;
     }
     rest_areas(&p.b, mem);
+    mem.step += 1;
     changed
 }
 

@@ -67,6 +67,16 @@ pub(crate) struct Scratch {
     /// Per A station: its crush [m] and the crush rate of its material [m/s].
     pub(super) c_a: Vec<f64>,
     pub(super) rate_a: Vec<f64>,
+    /// Per B station: the largest crush its memory followed [m] over the
+    /// evaluations of the step numbered in `seen_step` (the memory's
+    /// [`ProfileMemory::step`]). The commit records no largest crush above
+    /// it: the observer integrates the rates sampled at the stages, and a
+    /// pulse in a rate narrower than the step (where A's front slides
+    /// past a jump between two neighbouring A stations' memories, a rate
+    /// that grows as 1/h with the station spacing h) would otherwise carry
+    /// it far past any crush the station reached.
+    pub(super) seen: Vec<f64>,
+    pub(super) seen_step: Vec<u64>,
 }
 
 impl Scratch {
@@ -86,6 +96,19 @@ impl Scratch {
             frac: vec![f64::NAN; nb],
             c_a: vec![0.0; na],
             rate_a: vec![0.0; na],
+            seen: vec![f64::NEG_INFINITY; nb],
+            seen_step: vec![u64::MAX; nb],
+        }
+    }
+
+    /// The largest crush B station `k`'s memory followed [m] in the
+    /// evaluations of step `step` (minus infinity where none found it
+    /// loaded).
+    pub(super) fn seen_in(&self, k: usize, step: u64) -> f64 {
+        if self.seen_step[k] == step {
+            self.seen[k]
+        } else {
+            f64::NEG_INFINITY
         }
     }
 
@@ -316,6 +339,8 @@ pub(super) fn sweep(
         s.loaded[k] = true;
         s.c_b[k] = st.c_b;
         s.c_peak[k] = st.c_peak;
+        s.seen[k] = st.c_peak.max(s.seen_in(k, mem.step));
+        s.seen_step[k] = mem.step;
         s.rate_peak[k] = st.rate_peak;
         s.rate_b[k] = st.rate_b;
         s.c_a_at[k] = st.c_a;

@@ -46,6 +46,11 @@ pub struct ProfileMemory {
     /// Per zone of B: the integral of its stations' permanent sets over the
     /// zone [m^2] (its deformation area where nothing presses on it).
     pub rest_b: Vec<f64>,
+    /// How many steps have been committed: the evaluations of one step
+    /// (its stages, and any search inside it) carry its number, so that a
+    /// station's largest crush seen within the step can be told from an
+    /// earlier step's ([`super::Scratch`]).
+    pub step: u64,
 }
 
 impl ProfileMemory {
@@ -58,6 +63,7 @@ impl ProfileMemory {
             hints: vec![f64::NAN; p.b.len()],
             envelope_only,
             rest_b: vec![0.0; p.b.laws.len()],
+            step: 0,
         }
     }
 }
