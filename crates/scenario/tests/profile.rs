@@ -406,3 +406,40 @@ fn history_gap(a: &RunOutput, b: &RunOutput) -> f64 {
         .map(|(x, y)| (x.delta - y.delta).abs())
         .fold(0.0, f64::max)
 }
+
+/// No station commits a largest crush its neighbours are far from: A's
+/// front is straight, so at a spacing finer than anything in the scenario
+/// (0.2 mm) B's committed crush varies smoothly along the face, with steps
+/// only where A's materials change, never a single station far above both
+/// neighbours; and no zone reaches its depth. Before the commit bounded
+/// the stations' observers by what their memories followed within the
+/// step (`contact::profile::Scratch::seen`), TZ1 at 0.2 mm committed
+/// 3.58 m at station 14223 between 0.07 m and 0.16 m (an observer carried
+/// by a rate pulse narrower than the step), and flagged B7's depth. Now
+/// (`broadside run data/scenarios/tz1.toml --set
+/// contact.station_spacing_m=0.0002`, `b_profile_peak_m` in metrics.json):
+/// at most 11 mm above the higher neighbour, at station 8091 (0.225 m
+/// between 0.214 m and 0.214 m), an effect of its own (docs/model.md,
+/// section 10), below the 20 mm asserted.
+#[test]
+fn a_fine_spacing_commits_no_single_station_spike() {
+    let out = run(
+        &model("tz1.toml", &["contact.station_spacing_m=0.0002"]),
+        false,
+    );
+    let peak = &out.metrics.b_profile_peak_m;
+    assert!(peak.len() > 10_000, "{} stations", peak.len());
+    let (k, spike) = (1..peak.len() - 1)
+        .map(|k| (k, peak[k] - peak[k - 1].max(peak[k + 1])))
+        .fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+    assert!(
+        spike < 0.02,
+        "station {k} committed {} m between {} m and {} m",
+        peak[k],
+        peak[k - 1],
+        peak[k + 1]
+    );
+    for z in out.metrics.zones.iter().filter(|z| z.depth_reached) {
+        panic!("{} reached its depth at 0.2 mm", z.zone);
+    }
+}
