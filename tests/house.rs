@@ -246,6 +246,6 @@ fn the_scan_measures_a_function_from_fn_to_its_closing_brace() {
         body(97),
         body(200)
     );
-    // short: 100 lines (fn, 98, brace); long: 102 lines.
-    assert_eq!(long_functions(&src), vec![("long".to_string(), 5, 102)]);
+    // short: 100 lines (fn, 98, brace); long, from line 103: 102 lines.
+    assert_eq!(long_functions(&src), vec![("long".to_string(), 103, 102)]);
 }

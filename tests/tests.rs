@@ -3,6 +3,7 @@
 mod cli;
 mod common;
 mod contracts;
+mod house;
 mod integrity;
 mod nhtsa;
 mod optimise;

@@ -373,13 +373,13 @@ fn halving_the_station_spacing_moves_no_metric_by_half_a_percent() {
         // consecutive halvings from 4 cm to 2.5 mm, in % of the peak
         // (`broadside run SCENARIO --set contact.station_spacing_m=H`,
         // column occupant_intrusion_m):
-        //   tz1      0.35 0.01 0.06 0.03
+        //   tz1      0.35 0.01 0.06 0.02
         //   tz2      0.81 0.35 0.10 0.15
-        //   fmvss214 1.34 0.22 0.32 0.19
-        //   camry    0.14 0.22 0.24 0.10
+        //   fmvss214 1.33 0.22 0.34 0.18
+        //   camry    0.14 0.22 0.23 0.11
         // No rate is asserted: past 1 cm the gaps are about what the step
-        // sequence itself moves (FMVSS 214 at rtol 1e-6: 0.43 % at 2/1 cm,
-        // 0.11 % at 0.5/0.25 cm), docs/model.md section 3b.
+        // sequence itself moves (FMVSS 214 at rtol 1e-6: 0.44 % at 2/1 cm,
+        // 0.09 % at 0.5/0.25 cm), docs/model.md section 3b.
         let fine = |k: f64| {
             run(
                 &model(name, &[&format!("contact.station_spacing_m={}", h / k)]),
