@@ -8,6 +8,8 @@ use super::{AnalysisRuns, Ranked, SensRow};
 use crate::file::RankBy;
 use crate::{RunReport, Study};
 
+/// The summary printed when a study ends: the runs, the design's quality,
+/// the best layouts, the most influential factors and the notes.
 pub(super) fn summary(
     study: &Study,
     ranked: &[Ranked],
@@ -18,6 +20,31 @@ pub(super) fn summary(
     wall_s: f64,
 ) -> String {
     let mut s = String::new();
+    counts(&mut s, study, runs, report, wall_s);
+    if let Some(q) = study.quality() {
+        let _ = writeln!(
+            s,
+            "design quality: min distance {:.4}, CD2 {:.3e}, max |corr| {:.4}",
+            q.min_distance, q.cd2, q.max_abs_correlation
+        );
+    }
+    best_layouts(&mut s, study, ranked);
+    influential(&mut s, study, sens);
+    for n in notes {
+        let _ = writeln!(s, "note: {n}");
+    }
+    s
+}
+
+/// The line of the runs: how many, ok and failed (by kind), and how fast
+/// the runs of this call went.
+fn counts(
+    s: &mut String,
+    study: &Study,
+    runs: &AnalysisRuns,
+    report: Option<&RunReport>,
+    wall_s: f64,
+) {
     let ok = runs.ok_count();
     let failed = runs.len() - ok;
     let kinds: Vec<String> = runs
@@ -54,13 +81,11 @@ pub(super) fn summary(
             let _ = writeln!(s, "; merged");
         }
     }
-    if let Some(q) = study.quality() {
-        let _ = writeln!(
-            s,
-            "design quality: min distance {:.4}, CD2 {:.3e}, max |corr| {:.4}",
-            q.min_distance, q.cd2, q.max_abs_correlation
-        );
-    }
+}
+
+/// The best five layouts with their objective, cost, constraints and
+/// factor values.
+fn best_layouts(s: &mut String, study: &Study, ranked: &[Ranked]) {
     let over = match &study.file.cross {
         Some(c) => format!(
             ", {} over {} levels of {}",
@@ -103,6 +128,11 @@ pub(super) fn summary(
             vals.join(" ")
         );
     }
+}
+
+/// The three factors of largest index (PRCC, or total Sobol index) on the
+/// objective, with their intervals.
+fn influential(s: &mut String, study: &Study, sens: &[SensRow]) {
     let target = &study.file.objective.output;
     let measure = if study.saltelli.is_some() {
         "sobol_total"
@@ -130,12 +160,10 @@ pub(super) fn summary(
             r.factor, r.value, r.low, r.high
         );
     }
-    for n in notes {
-        let _ = writeln!(s, "note: {n}");
-    }
-    s
 }
 
+/// A factor key shortened for the summary (`car_b.zones.zone.2.width_m`:
+/// `z2.w`).
 fn short(key: &str) -> String {
     key.replace("car_b.zones.zone.", "z")
         .replace("stiffness_scale", "k")
