@@ -587,6 +587,10 @@ impl Chain {
         }
     }
 
+    /// The ESE loops with the power `Q` unrolled (0: a loop over `p`):
+    /// `outer_iterations` rounds of `inner` trial moves, each the best of
+    /// `cand` swaps in one column, accepted under the threshold, which the
+    /// round's acceptance then adapts.
     fn run_q<const Q: u32>(&mut self, options: &EseOptions, rng: &mut Rng) -> (f64, Vec<f64>) {
         let (n, d) = (self.n, self.d);
         let pairs = n * (n - 1) / 2;
@@ -598,10 +602,7 @@ impl Chain {
         let mut current = self.criterion();
         let mut best = current;
         let mut best_x = self.xc.clone();
-        // Jin et al.: T0 = 0.005 * criterion; the criterion is a logarithm
-        // here, so that relative 0.5 % is an absolute 0.005.
-        let mut threshold = 0.005;
-        let mut warming = true;
+        let mut threshold = Threshold::new();
         let mut column = 0;
         let mut trials: Vec<(usize, usize)> = Vec::with_capacity(cand);
         let mut values: Vec<f64> = Vec::with_capacity(cand);
@@ -612,46 +613,8 @@ impl Chain {
             for _ in 0..inner {
                 let k = column;
                 column = (column + 1) % d;
-                // Draw the trial swaps in order, evaluate them (in parallel for
-                // large designs: evaluation is pure, so the thread count
-                // cannot change the outcome), keep the first best.
-                trials.clear();
-                for _ in 0..cand {
-                    let i1 = self.pick_first(rng);
-                    let mut i2 = rng.below(n - 1);
-                    if i2 >= i1 {
-                        i2 += 1;
-                    }
-                    trials.push((i1, i2));
-                }
-                let this = &*self;
-                let eval = |&(i1, i2): &(usize, usize)| {
-                    let delta = this.delta::<Q>(k, i1, i2);
-                    this.criterion_of(
-                        this.phi_sum + delta.phi,
-                        this.point_sum + delta.point,
-                        this.pair_sum + delta.pair,
-                    )
-                };
-                if n >= PARALLEL_TRIALS_FROM {
-                    trials
-                        .par_iter()
-                        .with_min_len(4)
-                        .map(eval)
-                        .collect_into_vec(&mut values);
-                } else {
-                    values.clear();
-                    values.extend(trials.iter().map(eval));
-                }
-                let mut pick = 0;
-                for (t, &v) in values.iter().enumerate() {
-                    if v < values[pick] {
-                        pick = t;
-                    }
-                }
-                let pick = (trials[pick].0, trials[pick].1, values[pick]);
-                let (i1, i2, value) = pick;
-                if value - current <= threshold * rng.uniform() {
+                let (i1, i2, value) = self.best_trial::<Q>(k, cand, rng, &mut trials, &mut values);
+                if value - current <= threshold.value * rng.uniform() {
                     self.apply::<Q>(k, i1, i2);
                     // The sums after the move, not the prediction: they are
                     // exact even where the prediction suffered cancellation.
@@ -670,34 +633,108 @@ impl Chain {
                 self.rebuild();
                 current = self.criterion();
             }
-
             let ratio = accepted as f64 / inner as f64;
-            if best < best_before - 1e-12 {
-                // Improving process.
-                if ratio > 0.1 && improved < accepted {
-                    threshold *= 0.8;
-                } else if ratio <= 0.1 {
-                    threshold /= 0.8;
-                }
-            } else {
-                // Exploration process: warm until most moves pass, then cool
-                // until few do.
-                if ratio < 0.1 {
-                    warming = true;
-                } else if ratio > 0.8 {
-                    warming = false;
-                }
-                if warming {
-                    threshold /= 0.7;
-                } else {
-                    threshold *= 0.9;
-                }
-            }
+            threshold.adapt(best < best_before - 1e-12, ratio, improved < accepted);
         }
         (best, best_x)
     }
+
+    /// The best of `cand` trial swaps in column `k`: draws them in order,
+    /// evaluates them (in parallel for large designs: evaluation is pure,
+    /// so the thread count cannot change the outcome) and keeps the first
+    /// best, as `(i1, i2, criterion after the swap)`. `trials` and `values`
+    /// are scratch space.
+    fn best_trial<const Q: u32>(
+        &self,
+        k: usize,
+        cand: usize,
+        rng: &mut Rng,
+        trials: &mut Vec<(usize, usize)>,
+        values: &mut Vec<f64>,
+    ) -> (usize, usize, f64) {
+        trials.clear();
+        for _ in 0..cand {
+            let i1 = self.pick_first(rng);
+            let mut i2 = rng.below(self.n - 1);
+            if i2 >= i1 {
+                i2 += 1;
+            }
+            trials.push((i1, i2));
+        }
+        let eval = |&(i1, i2): &(usize, usize)| {
+            let delta = self.delta::<Q>(k, i1, i2);
+            self.criterion_of(
+                self.phi_sum + delta.phi,
+                self.point_sum + delta.point,
+                self.pair_sum + delta.pair,
+            )
+        };
+        if self.n >= PARALLEL_TRIALS_FROM {
+            trials
+                .par_iter()
+                .with_min_len(4)
+                .map(eval)
+                .collect_into_vec(values);
+        } else {
+            values.clear();
+            values.extend(trials.iter().map(eval));
+        }
+        let mut pick = 0;
+        for (t, &v) in values.iter().enumerate() {
+            if v < values[pick] {
+                pick = t;
+            }
+        }
+        (trials[pick].0, trials[pick].1, values[pick])
+    }
 }
 
+/// The acceptance threshold of ESE (Jin et al. 2005) and its adaptation
+/// after each outer round.
+struct Threshold {
+    /// A move that worsens the criterion by less than `value` times a
+    /// uniform draw is accepted.
+    value: f64,
+    /// In the exploration process: warming (raising the threshold) or
+    /// cooling.
+    warming: bool,
+}
+
+impl Threshold {
+    /// Jin et al.: T0 = 0.005 * criterion; the criterion is a logarithm
+    /// here, so that relative 0.5 % is an absolute 0.005.
+    fn new() -> Self {
+        Threshold {
+            value: 0.005,
+            warming: true,
+        }
+    }
+
+    /// After a round that accepted the fraction `ratio` of its moves: while
+    /// the best improves (`improving`), cool when many moves pass and not
+    /// all of them improved (`some_not_improving`), warm when few pass;
+    /// otherwise explore: warm until most moves pass, then cool until few do.
+    fn adapt(&mut self, improving: bool, ratio: f64, some_not_improving: bool) {
+        if improving {
+            if ratio > 0.1 && some_not_improving {
+                self.value *= 0.8;
+            } else if ratio <= 0.1 {
+                self.value /= 0.8;
+            }
+        } else {
+            if ratio < 0.1 {
+                self.warming = true;
+            } else if ratio > 0.8 {
+                self.warming = false;
+            }
+            if self.warming {
+                self.value /= 0.7;
+            } else {
+                self.value *= 0.9;
+            }
+        }
+    }
+}
 #[cfg(test)]
 mod tests {
     use super::*;
