@@ -18,6 +18,7 @@ use crate::{
 };
 
 mod base;
+mod constraints;
 mod draw;
 mod factors;
 mod outputs;
@@ -488,7 +489,7 @@ impl Study {
     /// order, so a file with several faults is told of the first: the
     /// fields, the base scenario and `set`, `[[factor]]`, `[widths]`,
     /// `[cross]`, `chunk_size`, `[report]`, `[objective]` and
-    /// `[sensitivity]`, `[cost]`, then the design drawn.
+    /// `[sensitivity]`, `[constraints]`, `[cost]`, then the design drawn.
     pub fn from_text(path: &Path, text: &str) -> Result<Study, RunError> {
         let file = parse::parse(path, text)?;
         let base = Base::check(path, &file)?;
@@ -500,6 +501,7 @@ impl Study {
         outputs::check_chunk_size(path, file.chunk_size)?;
         outputs::check_report(path, &file.report, &cols.columns)?;
         outputs::check_outputs(path, &file, base.b_zones)?;
+        constraints::check_constraints(path, &file.constraints)?;
         outputs::check_cost(path, &file.cost, &cols.columns, &base.tree)?;
         let drawn = draw::check_design(path, &file, cols.hyper, cols.grid)?;
         let cross_levels: Vec<f64> = file

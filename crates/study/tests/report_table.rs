@@ -5,13 +5,10 @@ use broadside_study::{RunError, Study};
 use std::path::PathBuf;
 
 fn study_text(report: &str) -> (PathBuf, String) {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let text = format!(
-        r#"name = "axes"
-scenario = "{}"
-samples = 4
-
-[[factor]]
+    crate::tz1_study(
+        "axes",
+        &format!(
+            r#"[[factor]]
 key = "car_a.speed_kmh"
 range = [40.0, 60.0]
 
@@ -19,11 +16,9 @@ range = [40.0, 60.0]
 stiffness_zones = [2, 3]
 range = [0.5, 2.0]
 
-{report}
-"#,
-        root.join("data/scenarios/tz1.toml").display()
-    );
-    (PathBuf::from("/studies/axes.toml"), text)
+{report}"#
+        ),
+    )
 }
 
 fn error(report: &str) -> (String, String, String) {
