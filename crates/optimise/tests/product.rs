@@ -108,6 +108,12 @@ fn bad_input_names_the_file_key_and_value() {
     );
     let missing = error_of(&small(""));
     assert!(missing.contains("optimise = (missing)"), "{missing}");
+    // The constraints are the study file's, checked as a study's are.
+    let limit = error_of(&small(OPTIMISE).replace("intrusion_m = 0.45", "intrusion_m = -0.45"));
+    assert!(
+        limit.contains("opt.toml: constraints.max_peak_station_intrusion_m = -0.45: expected a positive, finite limit in m"),
+        "{limit}"
+    );
 }
 
 fn run(

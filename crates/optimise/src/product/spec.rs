@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use broadside_study::{ColumnRole, RankBy, Study};
+use broadside_study::{ColumnRole, ConstraintsSpec, RankBy, Study};
 use serde::{Deserialize, Serialize};
 use toml::Table;
 
@@ -120,121 +120,18 @@ impl OptimiseFile {
         OptimiseFile::from_text(path, &text)
     }
 
-    /// Validate the text of an optimise file read from `path`.
+    /// Validate the text of an optimise file read from `path`, in this
+    /// order, so a file with several faults is told of the first:
+    /// `[optimise]` as written, the study keys it does not take,
+    /// `population`, the study sections (as [`Study::from_text`] checks
+    /// them, `[constraints]` among them), the objectives, the budget, the
+    /// reference point and the stall, then the factors.
     pub fn from_text(path: &Path, text: &str) -> Result<OptimiseFile, OptimiseError> {
-        let mut raw: Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| OptimiseError::File {
-                file: path.to_path_buf(),
-                message: e.to_string().trim_end().to_string(),
-            })?;
-        let Some(section) = raw.remove("optimise") else {
-            return Err(invalid(
-                path,
-                "optimise",
-                "(missing)",
-                "an [optimise] section with objectives and max_evaluations",
-            ));
-        };
-        let spec: OptimiseSpec =
-            section
-                .try_into()
-                .map_err(|e: toml::de::Error| OptimiseError::File {
-                    file: path.to_path_buf(),
-                    message: format!("optimise: {}", e.message().trim()),
-                })?;
-        for (key, why) in NOT_IN_OPTIMISE {
-            if let Some(v) = raw.get(key) {
-                return Err(invalid(
-                    path,
-                    key,
-                    v,
-                    format!("no `{key}` in an optimise file ({why})"),
-                ));
-            }
-        }
-        if spec.population < 4 {
-            return Err(invalid(
-                path,
-                "optimise.population",
-                spec.population,
-                "at least 4 layouts per generation",
-            ));
-        }
-        raw.insert(
-            "samples".into(),
-            toml::Value::Integer(spec.population as i64),
-        );
-        raw.insert("design".into(), toml::Value::String("lhs".into()));
-        let study_text = toml::to_string(&raw).map_err(|e| OptimiseError::File {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        let study = Study::from_text(path, &study_text)?;
+        let (raw, spec) = split_sections(path, text)?;
+        let study = study_of(path, raw, &spec)?;
         check_objectives(path, &spec, &study)?;
-        if spec.max_evaluations < spec.population {
-            return Err(invalid(
-                path,
-                "optimise.max_evaluations",
-                spec.max_evaluations,
-                format!(
-                    "at least one generation ({} layouts, optimise.population)",
-                    spec.population
-                ),
-            ));
-        }
-        if let Some(r) = &spec.reference
-            && (r.len() != spec.objectives.len() || r.iter().any(|v| !v.is_finite()))
-        {
-            return Err(invalid(
-                path,
-                "optimise.reference",
-                format!("{r:?}"),
-                format!("one finite value per objective ({})", spec.objectives.len()),
-            ));
-        }
-        if let Some(s) = spec.stall
-            && (s.generations == 0 || s.tolerance.is_nan() || s.tolerance < 0.0)
-        {
-            return Err(invalid(
-                path,
-                "optimise.stall",
-                format!("{s:?}"),
-                "generations >= 1 and tolerance >= 0",
-            ));
-        }
-        let c = &study.file.constraints;
-        let mut constraints = Vec::new();
-        if let Some(m) = c.max_peak_station_intrusion_m {
-            constraints.push(Constraint {
-                output: "peak_station_intrusion_m".into(),
-                limit: Some(m),
-            });
-        }
-        if let Some(m) = c.max_peak_contact_force_n {
-            constraints.push(Constraint {
-                output: "peak_contact_force_n".into(),
-                limit: Some(m),
-            });
-        }
-        if c.forbid_depth_reached {
-            constraints.push(Constraint {
-                output: "depth_reached".into(),
-                limit: None,
-            });
-        }
-        for k in &constraints {
-            if let Some(m) = k.limit
-                && !(m > 0.0 && m.is_finite())
-            {
-                return Err(invalid(
-                    path,
-                    &format!("constraints.max_{}", k.output),
-                    m,
-                    "a positive limit",
-                ));
-            }
-        }
+        check_budget(path, &spec)?;
+        let constraints = constraints_of(&study.file.constraints);
         let layout_columns = (0..study.columns.len())
             .filter(|&c| study.columns[c].role != ColumnRole::Cross)
             .collect();
@@ -317,4 +214,127 @@ fn check_objectives(path: &Path, spec: &OptimiseSpec, study: &Study) -> Result<(
         }
     }
     Ok(())
+}
+
+/// The text parsed: the study sections, and `[optimise]` as written.
+fn split_sections(path: &Path, text: &str) -> Result<(Table, OptimiseSpec), OptimiseError> {
+    let mut raw: Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| OptimiseError::File {
+            file: path.to_path_buf(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+    let Some(section) = raw.remove("optimise") else {
+        return Err(invalid(
+            path,
+            "optimise",
+            "(missing)",
+            "an [optimise] section with objectives and max_evaluations",
+        ));
+    };
+    let spec: OptimiseSpec =
+        section
+            .try_into()
+            .map_err(|e: toml::de::Error| OptimiseError::File {
+                file: path.to_path_buf(),
+                message: format!("optimise: {}", e.message().trim()),
+            })?;
+    Ok((raw, spec))
+}
+
+/// The study the sections `raw` make: none of the study keys an optimise
+/// file does not take, at least 4 layouts a generation, which are the
+/// study's samples (a plain Latin hypercube; the optimiser draws its own).
+fn study_of(path: &Path, mut raw: Table, spec: &OptimiseSpec) -> Result<Study, OptimiseError> {
+    for (key, why) in NOT_IN_OPTIMISE {
+        if let Some(v) = raw.get(key) {
+            return Err(invalid(
+                path,
+                key,
+                v,
+                format!("no `{key}` in an optimise file ({why})"),
+            ));
+        }
+    }
+    if spec.population < 4 {
+        return Err(invalid(
+            path,
+            "optimise.population",
+            spec.population,
+            "at least 4 layouts per generation",
+        ));
+    }
+    raw.insert(
+        "samples".into(),
+        toml::Value::Integer(spec.population as i64),
+    );
+    raw.insert("design".into(), toml::Value::String("lhs".into()));
+    let study_text = toml::to_string(&raw).map_err(|e| OptimiseError::File {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok(Study::from_text(path, &study_text)?)
+}
+
+/// The budget and the stopping: at least one generation of evaluations, a
+/// finite reference value per objective, a stall of at least one
+/// generation and a tolerance `>= 0`.
+fn check_budget(path: &Path, spec: &OptimiseSpec) -> Result<(), OptimiseError> {
+    if spec.max_evaluations < spec.population {
+        return Err(invalid(
+            path,
+            "optimise.max_evaluations",
+            spec.max_evaluations,
+            format!(
+                "at least one generation ({} layouts, optimise.population)",
+                spec.population
+            ),
+        ));
+    }
+    if let Some(r) = &spec.reference
+        && (r.len() != spec.objectives.len() || r.iter().any(|v| !v.is_finite()))
+    {
+        return Err(invalid(
+            path,
+            "optimise.reference",
+            format!("{r:?}"),
+            format!("one finite value per objective ({})", spec.objectives.len()),
+        ));
+    }
+    if let Some(s) = spec.stall
+        && (s.generations == 0 || s.tolerance.is_nan() || s.tolerance < 0.0)
+    {
+        return Err(invalid(
+            path,
+            "optimise.stall",
+            format!("{s:?}"),
+            "generations >= 1 and tolerance >= 0",
+        ));
+    }
+    Ok(())
+}
+
+/// The active constraints of `[constraints]` (its limits the study file
+/// checked: positive and finite).
+fn constraints_of(c: &ConstraintsSpec) -> Vec<Constraint> {
+    let mut constraints = Vec::new();
+    if let Some(m) = c.max_peak_station_intrusion_m {
+        constraints.push(Constraint {
+            output: "peak_station_intrusion_m".into(),
+            limit: Some(m),
+        });
+    }
+    if let Some(m) = c.max_peak_contact_force_n {
+        constraints.push(Constraint {
+            output: "peak_contact_force_n".into(),
+            limit: Some(m),
+        });
+    }
+    if c.forbid_depth_reached {
+        constraints.push(Constraint {
+            output: "depth_reached".into(),
+            limit: None,
+        });
+    }
+    constraints
 }
