@@ -12,7 +12,7 @@ use crate::runner::io;
 use crate::stream::{ColumnFile, ColumnReader};
 use crate::{RunError, Study};
 
-/// The metric columns of the runs table that [`rank`] and the sensitivity
+/// The metric columns of the runs table that [`rank`](super::rank) and the sensitivity
 /// analysis read besides the status flags: the objective, the constraints'
 /// quantities and the sensitivity outputs (sorted, once each).
 pub fn analysis_outputs(study: &Study) -> Vec<String> {
