@@ -112,28 +112,101 @@ fn tint(c: RGBColor) -> RGBColor {
     RGBColor(t(c.0), t(c.1), t(c.2))
 }
 
-/// The chart: x is the distance rearward from B1's front edge [m] (as in
-/// the contour chart) when the scenario gives the zones, else u of B's
-/// footprint frame [m]; each zone a band in its colour.
-pub(crate) fn figure(p: &BProfile, spec: Option<&Spec>) -> Figure {
-    let with_b = spec.and_then(|s| s.car_b.as_ref().map(|b| (s, b)));
-    let (xs, x_label, zones, hip): (Vec<f64>, &str, Vec<ZoneInfo>, Option<f64>) = match with_b {
-        Some((s, b)) => {
-            let start = b.zones.first_zone_start_m;
-            (
-                p.u_m.iter().map(|u| start - u).collect(),
-                "distance rearward from B1's front edge s [m]",
-                zones_of(s),
-                Some(hip_s(s)),
-            )
+/// The chart's x axis: where each station lies, the axis' label, and car
+/// B's zones and hip on it (none without the scenario).
+struct Axis {
+    xs: Vec<f64>,
+    label: &'static str,
+    zones: Vec<ZoneInfo>,
+    hip: Option<f64>,
+}
+
+impl Axis {
+    /// The distance rearward from B1's front edge [m] (as in the contour
+    /// chart) when the scenario gives the zones, else u of B's footprint
+    /// frame [m].
+    fn of(p: &BProfile, spec: Option<&Spec>) -> Axis {
+        match spec.and_then(|s| s.car_b.as_ref().map(|b| (s, b))) {
+            Some((s, b)) => {
+                let start = b.zones.first_zone_start_m;
+                Axis {
+                    xs: p.u_m.iter().map(|u| start - u).collect(),
+                    label: "distance rearward from B1's front edge s [m]",
+                    zones: zones_of(s),
+                    hip: Some(hip_s(s)),
+                }
+            }
+            None => Axis {
+                xs: p.u_m.clone(),
+                label: "along B's side, u of its footprint frame [m]",
+                zones: vec![],
+                hip: None,
+            },
         }
-        None => (
-            p.u_m.clone(),
-            "along B's side, u of its footprint frame [m]",
-            vec![],
-            None,
-        ),
-    };
+    }
+}
+
+/// Each zone as a band in its colour up to `top`, named at the top.
+fn zone_bands(zones: &[ZoneInfo], top: f64) -> Vec<Shape> {
+    let mut shapes = vec![];
+    for (j, z) in zones.iter().enumerate() {
+        shapes.push(Shape::Rect {
+            x0: z.start_m,
+            y0: 0.0,
+            x1: z.start_m + z.width_m,
+            y1: top,
+            fill: tint(zone_colour(j)),
+            stroke: None,
+        });
+        shapes.push(Shape::Text {
+            x: z.mid(),
+            y: top * 0.97,
+            text: z.short(),
+            colour: zone_colour(j),
+            size: 15,
+            h: HPos::Center,
+            v: VPos::Top,
+        });
+    }
+    shapes
+}
+
+/// The crush at each contour time (thin, dashed, darker with time) and at
+/// the end of compression (heavy, black), over `xs`.
+fn crush_series(p: &BProfile, xs: &[f64]) -> Vec<Series> {
+    let shades = [
+        RGBColor(0xbb, 0xbb, 0xbb),
+        RGBColor(0x99, 0x99, 0x99),
+        RGBColor(0x77, 0x77, 0x77),
+        RGBColor(0x55, 0x55, 0x55),
+    ];
+    let mut series = vec![];
+    for (i, (t, c)) in p.contours.iter().enumerate() {
+        series.push(
+            Series::line(
+                format!("at {:.0} ms", t * 1e3),
+                shades[i % shades.len()],
+                xs.to_vec(),
+                c.clone(),
+            )
+            .width(1)
+            .dashed(),
+        );
+    }
+    if let Some((t, c)) = &p.end_of_compression {
+        let name = match t {
+            Some(t) => format!("end of compression ({:.1} ms)", t * 1e3),
+            None => "end of compression".into(),
+        };
+        series.push(Series::line(name, RGBColor(0, 0, 0), xs.to_vec(), c.clone()).width(3));
+    }
+    series
+}
+
+/// The chart: x as [`Axis::of`]; each zone a band in its colour, the hip
+/// marked.
+pub(crate) fn figure(p: &BProfile, spec: Option<&Spec>) -> Figure {
+    let axis = Axis::of(p, spec);
     let all = p
         .contours
         .iter()
@@ -147,33 +220,15 @@ pub(crate) fn figure(p: &BProfile, spec: Option<&Spec>) -> Figure {
         * 1.3;
     let mut panel = Panel::new(
         "Crush profile of car B's side",
-        x_label,
+        axis.label,
         "crush (inward) [m]",
     );
     panel.y_range = Some((0.0, top));
-    if let (Some(first), Some(last)) = (zones.first(), zones.last()) {
+    if let (Some(first), Some(last)) = (axis.zones.first(), axis.zones.last()) {
         panel.x_range = Some((first.start_m - 0.05, last.start_m + last.width_m + 0.05));
     }
-    for (j, z) in zones.iter().enumerate() {
-        panel.shapes.push(Shape::Rect {
-            x0: z.start_m,
-            y0: 0.0,
-            x1: z.start_m + z.width_m,
-            y1: top,
-            fill: tint(zone_colour(j)),
-            stroke: None,
-        });
-        panel.shapes.push(Shape::Text {
-            x: z.mid(),
-            y: top * 0.97,
-            text: z.short(),
-            colour: zone_colour(j),
-            size: 15,
-            h: HPos::Center,
-            v: VPos::Top,
-        });
-    }
-    if let Some(h) = hip {
+    panel.shapes = zone_bands(&axis.zones, top);
+    if let Some(h) = axis.hip {
         panel.shapes.push(Shape::VLine {
             x: h,
             colour: HIP,
@@ -181,35 +236,9 @@ pub(crate) fn figure(p: &BProfile, spec: Option<&Spec>) -> Figure {
             dashed: false,
         });
     }
-    let shades = [
-        RGBColor(0xbb, 0xbb, 0xbb),
-        RGBColor(0x99, 0x99, 0x99),
-        RGBColor(0x77, 0x77, 0x77),
-        RGBColor(0x55, 0x55, 0x55),
-    ];
-    for (i, (t, c)) in p.contours.iter().enumerate() {
-        panel.series.push(
-            Series::line(
-                format!("at {:.0} ms", t * 1e3),
-                shades[i % shades.len()],
-                xs.clone(),
-                c.clone(),
-            )
-            .width(1)
-            .dashed(),
-        );
-    }
-    if let Some((t, c)) = &p.end_of_compression {
-        let name = match t {
-            Some(t) => format!("end of compression ({:.1} ms)", t * 1e3),
-            None => "end of compression".into(),
-        };
-        panel
-            .series
-            .push(Series::line(name, RGBColor(0, 0, 0), xs.clone(), c.clone()).width(3));
-    }
+    panel.series = crush_series(p, &axis.xs);
     panel.legend = Some(SeriesLabelPosition::MiddleLeft);
-    if zones.is_empty() {
+    if axis.zones.is_empty() {
         panel.shapes.push(Shape::HLine {
             y: 0.0,
             colour: GREY,

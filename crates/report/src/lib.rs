@@ -54,6 +54,7 @@ mod replay;
 mod rerun;
 mod run;
 pub mod scene;
+mod strip;
 mod study;
 mod tables;
 mod topview;

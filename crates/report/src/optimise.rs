@@ -17,10 +17,10 @@ use std::path::Path;
 
 use broadside_frames::OptimiseFolder;
 use plotters::prelude::RGBColor;
-use plotters::style::text_anchor::{HPos, VPos};
 
-use crate::chart::{Figure, GREY, Panel, Series, Shape, colormap};
+use crate::chart::{COLOUR_BAR_STEPS, Figure, GREY, Panel, Series};
 use crate::scene::{Events, Scene};
+use crate::strip::{self, Cell, Labels};
 use crate::tables::{self, bools, f64s};
 use crate::topview::times_text;
 use crate::{Report, ReportError, filmstrip};
@@ -249,6 +249,34 @@ fn hypervolume(j: &serde_json::Value, compare: Option<&serde_json::Value>, name:
     }
 }
 
+/// The stiffness scales the front's colour map spans (log scale), as the
+/// optimiser's factor range of `side-layout-optimise.toml`.
+const SCALE_RANGE: (f64, f64) = (0.5, 2.0);
+
+/// At most 12 rows of `n_rows`, evenly along the front (sorted by the first objective).
+fn rows_along(n_rows: usize) -> Vec<usize> {
+    if n_rows <= 12 {
+        (0..n_rows).collect()
+    } else {
+        (0..12).map(|k| k * (n_rows - 1) / 11).collect()
+    }
+}
+
+/// Each row's name: its row number and objective values, bottom to top.
+fn row_labels(p: &polars::prelude::DataFrame, obj: &[String], rows: &[usize]) -> Vec<String> {
+    let values: Vec<Vec<f64>> = obj.iter().map(|o| f64s(p, o).unwrap_or_default()).collect();
+    rows.iter()
+        .rev()
+        .map(|&i| {
+            let v: Vec<String> = values
+                .iter()
+                .map(|c| c.get(i).map_or("-".into(), |x| format!("{x:.3}")))
+                .collect();
+            format!("row {i}: {}", v.join(" / "))
+        })
+        .collect()
+}
+
 /// Chart: layouts along the front as B's side, zones to scale, coloured by stiffness.
 fn layouts(
     p: &polars::prelude::DataFrame,
@@ -259,12 +287,7 @@ fn layouts(
     let base_w = nums(j, "base_widths_m");
     let base_s = nums(j, "base_scales");
     let n_rows = p.height();
-    // At most 12 layouts, evenly along the front (sorted by the first objective).
-    let pick: Vec<usize> = if n_rows <= 12 {
-        (0..n_rows).collect()
-    } else {
-        (0..12).map(|k| k * (n_rows - 1) / 11).collect()
-    };
+    let pick = rows_along(n_rows);
     let col = |k: usize, what: &str, base: &[f64]| {
         f64s(p, &format!("car_b.zones.zone.{k}.{what}"))
             .unwrap_or_else(|| vec![base.get(k).copied().unwrap_or(f64::NAN); n_rows])
@@ -274,19 +297,7 @@ fn layouts(
     let scales: Vec<Vec<f64>> = (0..nz)
         .map(|k| col(k, "stiffness_scale", &base_s))
         .collect();
-    let (lo, hi) = (0.5f64.ln(), 2.0f64.ln());
-    let values: Vec<Vec<f64>> = obj.iter().map(|o| f64s(p, o).unwrap_or_default()).collect();
-    let cats: Vec<String> = pick
-        .iter()
-        .rev()
-        .map(|&i| {
-            let v: Vec<String> = values
-                .iter()
-                .map(|c| c.get(i).map_or("-".into(), |x| format!("{x:.3}")))
-                .collect();
-            format!("row {i}: {}", v.join(" / "))
-        })
-        .collect();
+    let (lo, hi) = (SCALE_RANGE.0.ln(), SCALE_RANGE.1.ln());
     let mut strip = Panel::new(
         format!(
             "Layouts along the front ({})",
@@ -298,63 +309,28 @@ fn layouts(
         "distance rearward from B1's front edge s [m]",
         "",
     );
-    strip.y_categories = Some(cats);
+    strip.y_categories = Some(row_labels(p, obj, &pick));
     strip.y_range = Some((-0.6, pick.len() as f64 - 0.4));
     strip.y_label_area = 260;
     strip.legend = None;
+    let labels = Labels {
+        min_width_m: 0.3,
+        size: 13,
+    };
     for (row, &i) in pick.iter().rev().enumerate() {
-        let mut u = 0.0;
-        for k in 0..nz {
-            let w = widths[k][i];
-            let t = ((scales[k][i].ln() - lo) / (hi - lo)).clamp(0.0, 1.0);
-            strip.shapes.push(Shape::Rect {
-                x0: u,
-                y0: row as f64 - 0.38,
-                x1: u + w,
-                y1: row as f64 + 0.38,
-                fill: colormap(t),
-                stroke: Some(RGBColor(255, 255, 255)),
-            });
-            if w >= 0.3 {
-                let tc = if t > 0.6 {
-                    RGBColor(0, 0, 0)
-                } else {
-                    RGBColor(255, 255, 255)
-                };
-                strip.shapes.push(Shape::Text {
-                    x: u + w / 2.0,
-                    y: row as f64,
-                    text: format!("B{} {:.2}", k + 1, scales[k][i]),
-                    colour: tc,
-                    size: 13,
-                    h: HPos::Center,
-                    v: VPos::Center,
-                });
-            }
-            u += w;
-        }
+        let cells = (0..nz).map(|k| Cell {
+            width_m: widths[k][i],
+            t: ((scales[k][i].ln() - lo) / (hi - lo)).clamp(0.0, 1.0),
+            label: format!("B{} {:.2}", k + 1, scales[k][i]),
+        });
+        strip::row(&mut strip, row as f64, 0.0, cells, labels);
     }
     strip.weight = 10;
-    let mut bar = Panel::new("", "", "stiffness scale (log) [-]");
-    bar.x_ticks = false;
-    bar.x_range = Some((0.0, 1.0));
-    bar.y_range = Some((0.5, 2.0));
-    bar.legend = None;
+    let (s0, s1) = SCALE_RANGE;
+    let mut bar = Panel::colour_bar_at(SCALE_RANGE, "stiffness scale (log) [-]", |s| {
+        s0 * (s1 / s0).powf(s as f64 / COLOUR_BAR_STEPS as f64)
+    });
     bar.weight = 1;
-    for s in 0..48 {
-        let (a, b) = (
-            0.5 * 4f64.powf(s as f64 / 48.0),
-            0.5 * 4f64.powf((s + 1) as f64 / 48.0),
-        );
-        bar.shapes.push(Shape::Rect {
-            x0: 0.0,
-            y0: a,
-            x1: 1.0,
-            y1: b,
-            fill: colormap((s as f64 + 0.5) / 48.0),
-            stroke: None,
-        });
-    }
     Figure {
         stem: "front_layouts".into(),
         title: format!("The front's layouts as B's side ({name})"),

@@ -99,51 +99,38 @@ fn scaled(v: Vec<f64>, k: f64) -> Vec<f64> {
     v.into_iter().map(|x| x * k).collect()
 }
 
-pub(crate) fn draw(r: &mut Report, opts: &crate::Options) -> Result<(), ReportError> {
-    let dir = r.dir.clone();
-    let hist_path = dir.join(RunFolder::HISTORY);
-    let history = match tables::parquet(&hist_path) {
-        Ok(df) => match f64s(&df, "t_s") {
-            Some(_) => Some(df),
-            None => {
-                r.problem(
-                    &hist_path,
-                    "has no numeric column `t_s`",
-                    &[
-                        "deformation",
-                        "forces",
-                        "occupant",
-                        "kinematics",
-                        "replay",
-                        "filmstrip",
-                    ],
-                );
-                None
-            }
-        },
-        Err(e) => {
-            r.problem(
-                &hist_path,
-                e,
-                &[
-                    "deformation",
-                    "forces",
-                    "occupant",
-                    "kinematics",
-                    "characteristics (peaks reached)",
-                    "replay",
-                    "filmstrip",
-                ],
-            );
+/// `history.parquet` with its time column, else a problem of `r`'s.
+fn read_history(r: &mut Report, path: &Path) -> Option<DataFrame> {
+    const NEEDS: [&str; 6] = [
+        "deformation",
+        "forces",
+        "occupant",
+        "kinematics",
+        "replay",
+        "filmstrip",
+    ];
+    match tables::parquet(path) {
+        Ok(df) if f64s(&df, "t_s").is_some() => Some(df),
+        Ok(_) => {
+            r.problem(path, "has no numeric column `t_s`", &NEEDS);
             None
         }
-    };
-    let met_path = dir.join(RunFolder::METRICS);
-    let metrics = match tables::json(&met_path) {
+        Err(e) => {
+            let mut needs = NEEDS.to_vec();
+            needs.insert(4, "characteristics (peaks reached)");
+            r.problem(path, e, &needs);
+            None
+        }
+    }
+}
+
+/// `metrics.json`, else a problem of `r`'s.
+fn read_metrics(r: &mut Report, path: &Path) -> Option<serde_json::Value> {
+    match tables::json(path) {
         Ok(v) => Some(v),
         Err(e) => {
             r.problem(
-                &met_path,
+                path,
                 e,
                 &[
                     "occupant (hip impact mark)",
@@ -154,18 +141,22 @@ pub(crate) fn draw(r: &mut Report, opts: &crate::Options) -> Result<(), ReportEr
             );
             None
         }
-    };
-    let sc_path = dir.join(RunFolder::SCENARIO);
-    let spec = match tables::json(&sc_path).and_then(|v| {
+    }
+}
+
+/// `scenario.json` as a resolved scenario, else a problem of `r`'s.
+fn read_spec(r: &mut Report, path: &Path) -> Option<Spec> {
+    let spec = tables::json(path).and_then(|v| {
         serde_json::from_value::<Spec>(v).map_err(|source| ChartError::NotScenario {
-            file: sc_path.clone(),
+            file: path.to_path_buf(),
             source,
         })
-    }) {
+    });
+    match spec {
         Ok(s) => Some(s),
         Err(e) => {
             r.problem(
-                &sc_path,
+                path,
                 e,
                 &[
                     "characteristics",
@@ -177,7 +168,17 @@ pub(crate) fn draw(r: &mut Report, opts: &crate::Options) -> Result<(), ReportEr
             );
             None
         }
-    };
+    }
+}
+
+/// Draws every chart of a run folder the tables allow into `r`.
+pub(crate) fn draw(r: &mut Report, opts: &crate::Options) -> Result<(), ReportError> {
+    let dir = r.dir.clone();
+    let met_path = dir.join(RunFolder::METRICS);
+    let sc_path = dir.join(RunFolder::SCENARIO);
+    let history = read_history(r, &dir.join(RunFolder::HISTORY));
+    let metrics = read_metrics(r, &met_path);
+    let spec = read_spec(r, &sc_path);
     let hip = spec.as_ref().and_then(hip_zone);
     if let Some(df) = &history {
         let n = history_zones(df);

@@ -109,3 +109,12 @@ pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
     }
     sxy / (sxx * syy).sqrt()
 }
+
+/// The values of `v` at the rows where `rows` is true.
+pub fn pick(v: &[f64], rows: &[bool]) -> Vec<f64> {
+    v.iter()
+        .zip(rows)
+        .filter(|(_, k)| **k)
+        .map(|(x, _)| *x)
+        .collect()
+}

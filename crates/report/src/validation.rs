@@ -3,8 +3,7 @@
 //! by `broadside validate`).
 
 use crate::chart::{Figure, Panel, Series};
-use crate::study::pick;
-use crate::tables::{self, f64s, pearson, strs};
+use crate::tables::{self, f64s, pearson, pick, strs};
 use crate::{Report, ReportError};
 use broadside_frames::RunFolder;
 use plotters::prelude::RGBColor;

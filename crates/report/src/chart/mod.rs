@@ -3,15 +3,17 @@
 //! [`render`], so fonts, colours, number formats and the embedded axis
 //! metadata (what the tests map the SVG back through) are the same everywhere.
 
+mod panel;
+
 use crate::ChartError;
-use plotters::coord::Shift;
+use panel::draw_panel;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::text_anchor::{HPos, VPos};
 use serde::Serialize;
 use std::sync::Once;
 
 /// The font plotters measures labels with (DejaVu Sans, embedded: see fonts/LICENSE).
-pub const FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+pub const FONT_BYTES: &[u8] = include_bytes!("../../fonts/DejaVuSans.ttf");
 const FONT: &str = "sans-serif";
 
 /// One fixed colour per zone of car B, B1..B7 (index from 0), in every chart.
@@ -278,7 +280,44 @@ impl Panel {
             y_label_area: 70,
         }
     }
+
+    /// A vertical colour bar of [`colormap`] over `[lo, hi]` in 48 equal
+    /// steps, labelled `label` (with its unit), no legend, weight 2.
+    pub(crate) fn colour_bar(lo: f64, hi: f64, label: &str) -> Self {
+        let n = COLOUR_BAR_STEPS;
+        Panel::colour_bar_at((lo, hi), label, |i| lo + (hi - lo) * i as f64 / n as f64)
+    }
+
+    /// A vertical colour bar of [`colormap`] over `range`, step `i` of 48
+    /// from `edge(i)` to `edge(i + 1)` (a scale other than linear).
+    pub(crate) fn colour_bar_at(
+        range: (f64, f64),
+        label: &str,
+        edge: impl Fn(usize) -> f64,
+    ) -> Self {
+        let mut b = Panel::new("", "", label);
+        b.x_ticks = false;
+        b.x_range = Some((0.0, 1.0));
+        b.y_range = Some(range);
+        let n = COLOUR_BAR_STEPS;
+        for i in 0..n {
+            b.shapes.push(Shape::Rect {
+                x0: 0.0,
+                y0: edge(i),
+                x1: 1.0,
+                y1: edge(i + 1),
+                fill: colormap((i as f64 + 0.5) / n as f64),
+                stroke: None,
+            });
+        }
+        b.legend = None;
+        b.weight = 2;
+        b
+    }
 }
+
+/// The steps of a colour bar.
+pub(crate) const COLOUR_BAR_STEPS: usize = 48;
 
 /// A chart file: a title and panels laid out `cols` per row.
 #[derive(Clone)]
@@ -334,314 +373,6 @@ fn de<E: std::fmt::Display>(chart: &str) -> impl Fn(E) -> ChartError + '_ {
         chart: chart.to_string(),
         message: e.to_string(),
     }
-}
-
-/// Decimals that show the ticks of a span without noise.
-fn decimals(span: f64) -> usize {
-    if !(span.is_finite() && span > 0.0) {
-        return 2;
-    }
-    let step = span / 8.0;
-    (-(step.log10().floor()) as i64).clamp(0, 6) as usize
-}
-
-fn fmt_num(v: f64, dec: usize) -> String {
-    let s = format!("{v:.dec$}");
-    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
-        s[1..].to_string()
-    } else {
-        s
-    }
-}
-
-fn auto_range(vals: impl Iterator<Item = f64>, zero: bool, pad: f64) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in vals.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if zero {
-        lo = lo.min(0.0);
-        hi = hi.max(0.0);
-    }
-    if hi - lo < 1e-12 * (1.0 + hi.abs()) {
-        let d = if hi.abs() > 0.0 { hi.abs() * 0.1 } else { 1.0 };
-        return (lo - d, hi + d);
-    }
-    let d = (hi - lo) * pad;
-    (lo - d, hi + d)
-}
-
-fn shape_xy(s: &Shape) -> Vec<(f64, f64)> {
-    match s {
-        Shape::Rect { x0, y0, x1, y1, .. } | Shape::Segment { x0, y0, x1, y1, .. } => {
-            vec![(*x0, *y0), (*x1, *y1)]
-        }
-        Shape::Text { x, y, .. } => vec![(*x, *y)],
-        Shape::VLine { x, .. } => vec![(*x, f64::NAN)],
-        Shape::HLine { y, .. } => vec![(f64::NAN, *y)],
-    }
-}
-
-fn draw_panel(
-    area: &DrawingArea<SVGBackend, Shift>,
-    p: &Panel,
-    chart_name: &str,
-) -> Result<PanelMeta, ChartError> {
-    let xs = p.series.iter().flat_map(|s| s.xs.iter().copied()).chain(
-        p.shapes
-            .iter()
-            .flat_map(|s| shape_xy(s).into_iter().map(|v| v.0)),
-    );
-    let (x0, x1) = p.x_range.unwrap_or_else(|| auto_range(xs, false, 0.02));
-    let ys = p.series.iter().flat_map(|s| s.ys.iter().copied()).chain(
-        p.shapes
-            .iter()
-            .flat_map(|s| shape_xy(s).into_iter().map(|v| v.1)),
-    );
-    let (y0, y1) = p.y_range.unwrap_or_else(|| auto_range(ys, p.y_zero, 0.06));
-    let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FONT, 18))
-        .margin(8)
-        .margin_right(16)
-        .x_label_area_size(if p.x_label.is_empty() && !p.x_ticks {
-            8
-        } else {
-            48
-        })
-        .y_label_area_size(p.y_label_area)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(de(chart_name))?;
-    let (dx, dy) = (decimals(x1 - x0), decimals(y1 - y0));
-    let fx = |v: &f64| fmt_num(*v, dx);
-    let cats = p.y_categories.clone();
-    let fy = move |v: &f64| match &cats {
-        Some(c) => {
-            let r = v.round();
-            if (v - r).abs() < 1e-6 && r >= 0.0 && (r as usize) < c.len() {
-                c[r as usize].clone()
-            } else {
-                String::new()
-            }
-        }
-        None => fmt_num(*v, dy),
-    };
-    {
-        let mut mesh = chart.configure_mesh();
-        mesh.x_desc(&p.x_label)
-            .y_desc(&p.y_label)
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 16))
-            .bold_line_style(RGBColor(225, 225, 225))
-            .light_line_style(RGBColor(245, 245, 245))
-            .x_labels(7)
-            .y_labels(match &p.y_categories {
-                Some(c) => 2 * c.len() + 2,
-                None => 7,
-            });
-        if !p.x_ticks {
-            mesh.disable_x_mesh().x_labels(0);
-        }
-        if p.y_categories.is_some() {
-            mesh.disable_y_mesh();
-        }
-        mesh.draw().map_err(de(chart_name))?;
-    }
-    for s in &p.shapes {
-        match s {
-            Shape::Rect {
-                x0,
-                y0,
-                x1,
-                y1,
-                fill,
-                stroke,
-            } => {
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(*x0, *y0), (*x1, *y1)],
-                        fill.filled(),
-                    )))
-                    .map_err(de(chart_name))?;
-                if let Some(c) = stroke {
-                    chart
-                        .draw_series(std::iter::once(Rectangle::new(
-                            [(*x0, *y0), (*x1, *y1)],
-                            c.stroke_width(1),
-                        )))
-                        .map_err(de(chart_name))?;
-                }
-            }
-            Shape::HLine { y, colour } => {
-                chart
-                    .draw_series(LineSeries::new(
-                        [(x0, *y), (x1, *y)],
-                        colour.stroke_width(1),
-                    ))
-                    .map_err(de(chart_name))?;
-            }
-            Shape::VLine {
-                x,
-                colour,
-                label,
-                dashed,
-            } => {
-                let pts = [(*x, y0), (*x, y1)];
-                if *dashed {
-                    chart
-                        .draw_series(DashedLineSeries::new(pts, 5, 4, colour.stroke_width(1)))
-                        .map_err(de(chart_name))?;
-                } else {
-                    chart
-                        .draw_series(LineSeries::new(pts, colour.stroke_width(1)))
-                        .map_err(de(chart_name))?;
-                }
-                if !label.is_empty() {
-                    let style = TextStyle::from((FONT, 15).into_font()).color(colour);
-                    // Keep the label inside the plot: put it left of the line near the right edge.
-                    let px = chart.backend_coord(&(*x, y1)).0;
-                    let right = chart.backend_coord(&(x1, y1)).0;
-                    let w = area
-                        .estimate_text_size(label, &style)
-                        .map(|s| s.0 as i32)
-                        .unwrap_or(100);
-                    let (anchor, off) = if px + 6 + w > right {
-                        (HPos::Right, -4)
-                    } else {
-                        (HPos::Left, 4)
-                    };
-                    let style = style.pos(Pos::new(anchor, VPos::Top));
-                    chart
-                        .draw_series(std::iter::once(
-                            EmptyElement::at((*x, y1)) + Text::new(label.clone(), (off, 4), style),
-                        ))
-                        .map_err(de(chart_name))?;
-                }
-            }
-            Shape::Segment {
-                x0,
-                y0,
-                x1,
-                y1,
-                colour,
-                width,
-            } => {
-                chart
-                    .draw_series(LineSeries::new(
-                        [(*x0, *y0), (*x1, *y1)],
-                        colour.stroke_width(*width),
-                    ))
-                    .map_err(de(chart_name))?;
-            }
-            Shape::Text {
-                x,
-                y,
-                text,
-                colour,
-                size,
-                h,
-                v,
-            } => {
-                let style = TextStyle::from((FONT, *size).into_font())
-                    .color(colour)
-                    .pos(Pos::new(*h, *v));
-                chart
-                    .draw_series(std::iter::once(Text::new(text.clone(), (*x, *y), style)))
-                    .map_err(de(chart_name))?;
-            }
-        }
-    }
-    let mut named = vec![];
-    for s in &p.series {
-        let pts: Vec<(f64, f64)> =
-            s.xs.iter()
-                .copied()
-                .zip(s.ys.iter().copied())
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-                .collect();
-        let c = s.colour;
-        let mut labelled = false;
-        if s.line && pts.len() > 1 {
-            let style = c.stroke_width(s.width);
-            let ann = if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))
-                    .map_err(de(chart_name))?
-            } else {
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), style))
-                    .map_err(de(chart_name))?
-            };
-            if !s.name.is_empty() {
-                let w = s.width;
-                ann.label(&s.name).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(w))
-                });
-                labelled = true;
-            }
-        }
-        if s.marker > 0 {
-            let r = s.marker;
-            let hollow = s.hollow;
-            let ann = chart
-                .draw_series(pts.iter().map(|p| {
-                    Circle::new(
-                        *p,
-                        r,
-                        if hollow {
-                            c.stroke_width(1)
-                        } else {
-                            c.filled()
-                        },
-                    )
-                }))
-                .map_err(de(chart_name))?;
-            if !s.name.is_empty() && !labelled {
-                ann.label(&s.name).legend(move |(x, y)| {
-                    Circle::new(
-                        (x + 9, y),
-                        r,
-                        if hollow {
-                            c.stroke_width(1)
-                        } else {
-                            c.filled()
-                        },
-                    )
-                });
-                labelled = true;
-            }
-        }
-        if labelled {
-            named.push(s.name.clone());
-        }
-    }
-    if let (Some(pos), false) = (p.legend.clone(), named.is_empty()) {
-        chart
-            .configure_series_labels()
-            .position(pos)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .label_font((FONT, 15))
-            .draw()
-            .map_err(de(chart_name))?;
-    }
-    let a = chart.backend_coord(&(x0, y0));
-    let b = chart.backend_coord(&(x1, y1));
-    Ok(PanelMeta {
-        title: p.title.clone(),
-        x_label: p.x_label.clone(),
-        y_label: p.y_label.clone(),
-        x_range: [x0, x1],
-        y_range: [y0, y1],
-        px: [a.0, b.0],
-        py: [a.1, b.1],
-        series: if p.legend.is_some() { named } else { vec![] },
-    })
 }
 
 fn xml_escape(s: &str) -> String {
