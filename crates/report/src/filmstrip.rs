@@ -122,6 +122,25 @@ const ROW_LABEL_H: f64 = 26.0;
 const TITLE_H: f64 = 44.0;
 const FOOT_H: f64 = 64.0;
 
+/// The lines under the panels (what the view shows, and the legend of
+/// `scene`'s marks), ending at the figure's `height`.
+fn footer(scene: Option<&Scene>, height: f64) -> String {
+    let mut foot = vec![
+        "Top view to scale, global frame (x to the right, y up); times after the first contact [ms].".to_string(),
+    ];
+    foot.extend(scene.map(legend_lines).unwrap_or_default());
+    foot.iter()
+        .enumerate()
+        .map(|(k, line)| {
+            format!(
+                "<text x=\"8\" y=\"{:.1}\" font-size=\"11.5\" fill=\"#333\">{}</text>\n",
+                height - FOOT_H + 16.0 + 16.0 * k as f64,
+                esc(line)
+            )
+        })
+        .collect()
+}
+
 /// The filmstrip SVG of one or more runs (one row each, labelled), with
 /// its panels' views in `<desc id="broadside-topview">` (JSON).
 pub fn render(title: &str, rows: &[(String, &Scene)], times: &[StripTime]) -> String {
@@ -189,25 +208,7 @@ pub fn render(title: &str, rows: &[(String, &Scene)], times: &[StripTime]) -> St
             });
         }
     }
-    let mut foot = vec![
-        "Top view to scale, global frame (x to the right, y up); times after the first contact [ms].".to_string(),
-    ];
-    foot.extend(
-        rows.first()
-            .map(|(_, s)| legend_lines(s))
-            .unwrap_or_default(),
-    );
-    let foot: String = foot
-        .iter()
-        .enumerate()
-        .map(|(k, line)| {
-            format!(
-                "<text x=\"8\" y=\"{:.1}\" font-size=\"11.5\" fill=\"#333\">{}</text>\n",
-                height - FOOT_H + 16.0 + 16.0 * k as f64,
-                esc(line)
-            )
-        })
-        .collect();
+    let foot = footer(rows.first().map(|(_, s)| *s), height);
     let meta = serde_json::to_string(&infos).unwrap_or_default();
     format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width:.0}\" height=\"{height:.0}\" viewBox=\"0 0 {width:.0} {height:.0}\" font-family=\"sans-serif\">\n<title>{t}</title><desc id=\"broadside-topview\">{}</desc>\n<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n<text x=\"{:.1}\" y=\"28\" font-size=\"22\" font-weight=\"bold\" text-anchor=\"middle\">{t}</text>\n{body}{foot}</svg>\n",

@@ -14,6 +14,58 @@ fn f64_list(v: Option<&serde_json::Value>) -> Vec<f64> {
         .unwrap_or_default()
 }
 
+/// The zones' boundaries (dashed), names at `top` and the hip over B's
+/// side; the x range their extent.
+fn zone_marks(p: &mut Panel, z: &[ZoneInfo], top: f64, hip_u: Option<f64>) {
+    let (lo, hi) = z.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, z| {
+        (a.0.min(z.start_m), a.1.max(z.start_m + z.width_m))
+    });
+    p.x_range = Some((lo.min(hi) - 0.05, hi.max(lo) + 0.05));
+    let boundary = |x: f64| Shape::VLine {
+        x,
+        colour: GREY,
+        label: String::new(),
+        dashed: true,
+    };
+    for (j, zi) in z.iter().enumerate() {
+        p.shapes.push(boundary(zi.start_m));
+        if j + 1 == z.len() {
+            p.shapes.push(boundary(zi.start_m + zi.width_m));
+        }
+        p.shapes.push(zone_name(zi.mid(), top, zi.short(), j));
+    }
+    if let Some(h) = hip_u {
+        p.shapes.push(Shape::VLine {
+            x: h,
+            colour: HIP,
+            label: "hip".into(),
+            dashed: false,
+        });
+    }
+}
+
+/// Without the zones' geometry: P_j at x = j, named `Bj` at `top`.
+fn numbered_marks(p: &mut Panel, n: usize, top: f64) {
+    p.x_range = Some((0.5, n as f64 + 0.5));
+    for j in 0..n {
+        p.shapes
+            .push(zone_name((j + 1) as f64, top, format!("B{}", j + 1), j));
+    }
+}
+
+/// Zone `j`'s name in its colour, centred at `x` under `top`.
+fn zone_name(x: f64, top: f64, text: String, j: usize) -> Shape {
+    Shape::Text {
+        x,
+        y: top * 0.97,
+        text,
+        colour: zone_colour(j),
+        size: 15,
+        h: HPos::Center,
+        v: VPos::Top,
+    }
+}
+
 /// Draws contours (one per entry) over B's side, with the zones marked.
 pub(crate) fn contour_panel(
     contours: &[(String, RGBColor, Vec<f64>, u32, bool)],
@@ -43,57 +95,9 @@ pub(crate) fn contour_panel(
         "intrusion (inward) [m]",
     );
     p.y_range = Some((0.0, top));
-    if let Some(z) = zones.filter(|z| z.len() >= n) {
-        let (lo, hi) = z.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, z| {
-            (a.0.min(z.start_m), a.1.max(z.start_m + z.width_m))
-        });
-        p.x_range = Some((lo.min(hi) - 0.05, hi.max(lo) + 0.05));
-        for (j, zi) in z.iter().enumerate() {
-            p.shapes.push(Shape::VLine {
-                x: zi.start_m,
-                colour: GREY,
-                label: String::new(),
-                dashed: true,
-            });
-            if j + 1 == z.len() {
-                p.shapes.push(Shape::VLine {
-                    x: zi.start_m + zi.width_m,
-                    colour: GREY,
-                    label: String::new(),
-                    dashed: true,
-                });
-            }
-            p.shapes.push(Shape::Text {
-                x: zi.mid(),
-                y: top * 0.97,
-                text: zi.short(),
-                colour: zone_colour(j),
-                size: 15,
-                h: HPos::Center,
-                v: VPos::Top,
-            });
-        }
-        if let Some(h) = hip_u {
-            p.shapes.push(Shape::VLine {
-                x: h,
-                colour: HIP,
-                label: "hip".into(),
-                dashed: false,
-            });
-        }
-    } else {
-        p.x_range = Some((0.5, n as f64 + 0.5));
-        for j in 0..n {
-            p.shapes.push(Shape::Text {
-                x: (j + 1) as f64,
-                y: top * 0.97,
-                text: format!("B{}", j + 1),
-                colour: zone_colour(j),
-                size: 15,
-                h: HPos::Center,
-                v: VPos::Top,
-            });
-        }
+    match zones.filter(|z| z.len() >= n) {
+        Some(z) => zone_marks(&mut p, z, top, hip_u),
+        None => numbered_marks(&mut p, n, top),
     }
     for (name, c, ys, w, dashed) in contours {
         let mut s = Series::line(name.clone(), *c, xs.clone(), ys.clone()).width(*w);
