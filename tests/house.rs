@@ -141,7 +141,9 @@ fn raw_start(b: &[char], i: usize) -> bool {
 fn fn_name(line: &str) -> Option<String> {
     let mut words = line.split_whitespace().peekable();
     while let Some(w) = words.next() {
-        let w = w.trim_start_matches("pub(crate)").trim_start_matches("pub(super)");
+        let w = w
+            .trim_start_matches("pub(crate)")
+            .trim_start_matches("pub(super)");
         match w {
             "" | "pub" | "const" | "async" | "unsafe" | "extern" | "\"C\"" => continue,
             "fn" => {
@@ -172,7 +174,8 @@ fn long_functions(src: &str) -> Vec<(String, usize, usize)> {
         .find(|&i| {
             let l = lines[i].trim_start();
             l.starts_with("#[cfg(test)]")
-                && (is_mod(&l["#[cfg(test)]".len()..]) || lines.get(i + 1).is_some_and(|n| is_mod(n)))
+                && (is_mod(&l["#[cfg(test)]".len()..])
+                    || lines.get(i + 1).is_some_and(|n| is_mod(n)))
         })
         .unwrap_or(lines.len());
     let mut long = Vec::new();

@@ -3,6 +3,7 @@
 //! [`render`], so fonts, colours, number formats and the embedded axis
 //! metadata (what the tests map the SVG back through) are the same everywhere.
 
+mod dash;
 mod panel;
 
 use crate::ChartError;

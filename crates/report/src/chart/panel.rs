@@ -303,13 +303,24 @@ impl<'a, 'b> PanelDraw<'a, 'b> {
         Ok(labelled)
     }
 
+    /// The data units per pixel of the x and the y axis.
+    fn per_px(&self) -> (f64, f64) {
+        let (xr, yr) = self.chart.plotting_area().get_pixel_range();
+        let e = &self.ext;
+        (
+            (e.x1 - e.x0) / f64::from((xr.end - xr.start).max(1)),
+            (e.y1 - e.y0) / f64::from((yr.end - yr.start).max(1)),
+        )
+    }
+
     /// The line through `pts`, in the legend as a short line if named.
     fn line(&mut self, s: &Series, pts: &[(f64, f64)]) -> Result<bool, ChartError> {
         let (c, w) = (s.colour, s.width);
         let style = c.stroke_width(w);
         let ann = if s.dashed {
+            let dashes = super::dash::dashes(pts, self.per_px(), 6.0, 4.0);
             self.chart
-                .draw_series(DashedLineSeries::new(pts.to_vec(), 6, 4, style))
+                .draw_series(dashes.into_iter().map(|d| PathElement::new(d, style)))
                 .map_err(de(self.name))?
         } else {
             self.chart
