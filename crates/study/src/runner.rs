@@ -486,26 +486,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         warnings.push(w);
     };
     let scope = Scope::of(out, cfg.shard);
-    if let Some(parent) = scope.lock.parent() {
-        std::fs::create_dir_all(parent).map_err(io(parent))?;
-    }
-    let lock = lock::acquire(&scope.lock, &mut warn)?;
-    // Temporary files of dead processes. The whole study's lock holder
-    // sweeps the folder itself; a shard run of another host writing
-    // `design.parquet` into the same folder at that moment would lose its
-    // temporary file (running shards and the whole study into one folder
-    // at once is not a supported layout).
-    sweep_tmp(&scope.chunk_dir, |_| true)?;
-    match cfg.shard {
-        None => sweep_tmp(out, |_| true)?,
-        Some((k, n)) => {
-            let name = shard_name(k, n);
-            sweep_tmp(&out.join("shards"), |b| b.starts_with(&name))?;
-        }
-    }
-    check_manifest(study, out, cfg.fresh, cfg.shard)?;
-    ensure_design(study, &out.join(StudyFolder::DESIGN), &mut warn)?;
-
+    let lock = open_folder(study, cfg, &scope, &mut warn)?;
     let range = shard_range(study.n_samples, cfg.shard);
     let threads = cfg
         .threads
@@ -548,35 +529,7 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
         written: 0,
         secs: 0.0,
     };
-    let mut round = 0;
-    let files = loop {
-        let chunks = scan_chunks(&scope.chunk_dir, range.clone(), &mut warn)?;
-        let missing = range.len() - chunks.n_done;
-        if round == 0 {
-            report.skipped = chunks.n_done;
-        }
-        if missing == 0 {
-            break chunks.files;
-        }
-        if round == MAX_ROUNDS {
-            return Err(RunError::ChunksLost {
-                dir: scope.chunk_dir.clone(),
-                missing,
-                rounds: round,
-            });
-        }
-        if round > 0 {
-            warn(format!(
-                "{}: {missing} samples have no trusted chunk after the runs (a chunk was removed or damaged while the study ran); running them again",
-                scope.chunk_dir.display()
-            ));
-        }
-        let skipped = if round == 0 { chunks.n_done } else { 0 };
-        let (ran, failed) = runs.pending(&chunks, range.clone(), skipped)?;
-        report.ran += ran;
-        report.failed_now += failed;
-        round += 1;
-    };
+    let files = runs.until_done(range.clone(), &mut report, &mut warn)?;
     let target = scope
         .shard_file
         .clone()
@@ -597,6 +550,38 @@ pub fn run(study: &Study, cfg: &RunConfig) -> Result<RunReport, RunError> {
     Ok(report)
 }
 
+/// Locks the folder (or the shard) of `scope`, removes the temporary files
+/// of dead processes, checks the manifest and writes or checks
+/// `design.parquet`. Returns the lock.
+fn open_folder(
+    study: &Study,
+    cfg: &RunConfig,
+    scope: &Scope,
+    warn: &mut Warn<'_>,
+) -> Result<lock::FolderLock, RunError> {
+    let out = &cfg.out;
+    if let Some(parent) = scope.lock.parent() {
+        std::fs::create_dir_all(parent).map_err(io(parent))?;
+    }
+    let lock = lock::acquire(&scope.lock, warn)?;
+    // Temporary files of dead processes. The whole study's lock holder
+    // sweeps the folder itself; a shard run of another host writing
+    // `design.parquet` into the same folder at that moment would lose its
+    // temporary file (running shards and the whole study into one folder
+    // at once is not a supported layout).
+    sweep_tmp(&scope.chunk_dir, |_| true)?;
+    match cfg.shard {
+        None => sweep_tmp(out, |_| true)?,
+        Some((k, n)) => {
+            let name = shard_name(k, n);
+            sweep_tmp(&out.join("shards"), |b| b.starts_with(&name))?;
+        }
+    }
+    check_manifest(study, out, cfg.fresh, cfg.shard)?;
+    ensure_design(study, &out.join(StudyFolder::DESIGN), warn)?;
+    Ok(lock)
+}
+
 /// Runs pending samples into chunk files.
 struct Runs<'a> {
     study: &'a Study,
@@ -610,12 +595,149 @@ struct Runs<'a> {
     secs: f64,
 }
 
+/// A block of pending samples, run together into one chunk file: the ids
+/// it scans (its pending ones are the block) and its first pending id.
+struct Block {
+    scan: std::ops::Range<usize>,
+    first: usize,
+}
+
+/// Runs finished and failed, counted by the workers; the main thread reads
+/// them for the progress a few times a second, instead of being woken for
+/// every run (on 2 cores each wake-up takes a worker's core).
+#[derive(Default)]
+struct Counts {
+    finished: AtomicUsize,
+    failed: AtomicUsize,
+}
+
+/// The results of one block's runs, by sample id.
+type BlockResults = Vec<(usize, Result<Metrics, SampleError>)>;
+
+/// The pending samples of `range` (those no chunk of `chunks` holds) in
+/// blocks of `chunk` consecutive pending ids (the last may be shorter): a
+/// few words a block.
+fn blocks_of(chunks: &Chunks, range: std::ops::Range<usize>, chunk: usize) -> Vec<Block> {
+    let mut blocks = Vec::new();
+    // The open block's first scanned id, first pending id and count.
+    let mut open: Option<(usize, usize, usize)> = None;
+    for i in range.clone() {
+        if chunks.is_done(i) {
+            continue;
+        }
+        let b = open.get_or_insert((i, i, 0));
+        b.2 += 1;
+        if b.2 == chunk {
+            blocks.push(Block {
+                scan: b.0..i + 1,
+                first: b.1,
+            });
+            open = None;
+        }
+    }
+    if let Some(b) = open {
+        blocks.push(Block {
+            scan: b.0..range.end,
+            first: b.1,
+        });
+    }
+    blocks
+}
+
+/// Runs the pending samples of `blocks` on `pool`, block after block (the
+/// threads share a block), sending each block's results to `tx`; stops
+/// when the receiver is gone.
+fn run_blocks(
+    study: &Study,
+    cfg: &RunConfig,
+    pool: &rayon::ThreadPool,
+    blocks: &[Block],
+    chunks: &Chunks,
+    counts: &Counts,
+    tx: mpsc::Sender<BlockResults>,
+) {
+    let delay = cfg.delay_ms;
+    pool.install(|| {
+        for block in blocks {
+            let ids: Vec<usize> = block.scan.clone().filter(|&i| !chunks.is_done(i)).collect();
+            let results: BlockResults = ids
+                .par_iter()
+                .with_max_len(1)
+                .map(|&i| {
+                    if delay > 0 {
+                        std::thread::sleep(Duration::from_millis(delay));
+                    }
+                    let r = run_sample(study, i);
+                    counts
+                        .failed
+                        .fetch_add(usize::from(r.is_err()), Ordering::Relaxed);
+                    counts.finished.fetch_add(1, Ordering::Relaxed);
+                    (i, r)
+                })
+                .collect();
+            // The main thread has stopped (a chunk could not be written):
+            // no more blocks.
+            if tx.send(results).is_err() {
+                break;
+            }
+        }
+    })
+}
+
 impl Runs<'_> {
+    /// Runs what no trusted chunk of the folder holds, in rounds (at most
+    /// [`MAX_ROUNDS`]: a chunk removed or damaged while the study ran is
+    /// run again), adding to `report`'s counts. Returns the trusted chunk
+    /// files, which then hold every sample of `range`.
+    fn until_done(
+        &mut self,
+        range: std::ops::Range<usize>,
+        report: &mut RunReport,
+        warn: &mut Warn<'_>,
+    ) -> Result<Vec<PathBuf>, RunError> {
+        let mut round = 0;
+        loop {
+            let chunks = scan_chunks(self.dir, range.clone(), warn)?;
+            let missing = range.len() - chunks.n_done;
+            if round == 0 {
+                report.skipped = chunks.n_done;
+            }
+            if missing == 0 {
+                return Ok(chunks.files);
+            }
+            if round == MAX_ROUNDS {
+                return Err(RunError::ChunksLost {
+                    dir: self.dir.to_path_buf(),
+                    missing,
+                    rounds: round,
+                });
+            }
+            if round > 0 {
+                warn(format!(
+                    "{}: {missing} samples have no trusted chunk after the runs (a chunk was removed or damaged while the study ran); running them again",
+                    self.dir.display()
+                ));
+            }
+            let skipped = if round == 0 { chunks.n_done } else { 0 };
+            let (ran, failed) = self.pending(&chunks, range.clone(), skipped)?;
+            report.ran += ran;
+            report.failed_now += failed;
+            round += 1;
+        }
+    }
+
     /// Runs the samples of `range` that no chunk of `chunks` holds, in
     /// blocks of `chunk_size` consecutive pending ids, each block's results
     /// written to one chunk file named by its first id; `skipped` runs were
     /// finished before. Returns the runs done and how many failed. A chunk
     /// that cannot be written stops the runs after the block in flight.
+    ///
+    /// The threads share a block, and a block's runs go to one chunk file
+    /// once all are in. So the chunks hold consecutive id ranges and the
+    /// final table streams from them in order; a killed study loses at
+    /// most one block (the chunk is written atomically). The last runs of
+    /// a block wait for its slowest, a fraction of a run per thread per
+    /// block.
     fn pending(
         &mut self,
         chunks: &Chunks,
@@ -626,98 +748,19 @@ impl Runs<'_> {
         let n_pending = range.len() - chunks.n_done;
         let chunk = cfg.chunk_size.unwrap_or_else(|| study.chunk_size()).max(1);
         let mut progress = Reporter::new(cfg.progress, n_pending, skipped, &study.file.name);
-        let (tx, rx) = mpsc::channel::<Vec<(usize, Result<Metrics, SampleError>)>>();
-        // Finished and failed runs, counted by the workers; the main thread
-        // reads them for the progress a few times a second, instead of being
-        // woken for every run (on 2 cores each wake-up takes a worker's core).
-        let (finished, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
-        let delay = cfg.delay_ms;
-        let mut first_error: Option<RunError> = None;
+        let blocks = blocks_of(chunks, range, chunk);
+        let counts = Counts::default();
         let t_run = Instant::now();
-        // The pending samples run in blocks of `chunk` consecutive ids: the
-        // threads share a block, and a block's runs go to one chunk file (named
-        // by its first id) once all are in. So the chunks hold consecutive id
-        // ranges and the final table streams from them in order; a killed study
-        // loses at most one block (the chunk is written atomically). The last
-        // runs of a block wait for its slowest, a fraction of a run per thread
-        // per block.
-        // Each block as the ids it scans (its pending ones are the block), its
-        // first pending id and their number: a few words a block.
-        let mut blocks: Vec<(std::ops::Range<usize>, usize, usize)> = Vec::new();
-        let mut open: Option<(usize, usize, usize)> = None;
-        for i in range.clone() {
-            if chunks.is_done(i) {
-                continue;
-            }
-            let b = open.get_or_insert((i, i, 0));
-            b.2 += 1;
-            if b.2 == chunk {
-                blocks.push((b.0..i + 1, b.1, b.2));
-                open = None;
-            }
-        }
-        if let Some(b) = open {
-            blocks.push((b.0..range.end, b.1, b.2));
-        }
-        std::thread::scope(|s| {
-            let blocks = &blocks;
-            let (finished, failed) = (&finished, &failed);
-            s.spawn(move || {
-                pool.install(|| {
-                    for (scan, _, _) in blocks {
-                        let ids: Vec<usize> =
-                            scan.clone().filter(|&i| !chunks.is_done(i)).collect();
-                        let results: Vec<_> = ids
-                            .par_iter()
-                            .with_max_len(1)
-                            .map(|&i| {
-                                if delay > 0 {
-                                    std::thread::sleep(Duration::from_millis(delay));
-                                }
-                                let r = run_sample(study, i);
-                                failed.fetch_add(usize::from(r.is_err()), Ordering::Relaxed);
-                                finished.fetch_add(1, Ordering::Relaxed);
-                                (i, r)
-                            })
-                            .collect();
-                        // The main thread has stopped (a chunk could not be
-                        // written): no more blocks.
-                        if tx.send(results).is_err() {
-                            break;
-                        }
-                    }
-                })
-            });
-            let mut block = 0;
-            loop {
-                let got = rx.recv_timeout(Duration::from_millis(100));
-                progress.set(
-                    finished.load(Ordering::Relaxed),
-                    failed.load(Ordering::Relaxed),
-                );
-                let results = match got {
-                    Ok(r) => r,
-                    Err(mpsc::RecvTimeoutError::Timeout) => continue,
-                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
-                };
-                let first = blocks[block].1;
-                block += 1;
-                let path = self.dir.join(format!("part-{first:010}.parquet"));
-                self.written += 1;
-                let opts = WriteOptions {
-                    fail_after_bytes: (cfg.fail_chunk == Some(self.written))
-                        .then_some(FAULT_AFTER_BYTES),
-                    ..WriteOptions::CHECKED
-                };
-                if let Err(e) = runs_table(study, results).write_parquet_with(&path, opts) {
-                    first_error = Some(e.into());
-                    break;
-                }
-            }
+        let first_error = std::thread::scope(|s| {
+            let (tx, rx) = mpsc::channel::<BlockResults>();
+            let (blocks, counts) = (&blocks, &counts);
+            s.spawn(move || run_blocks(study, cfg, pool, blocks, chunks, counts, tx));
+            let first_error = self.write_chunks(blocks, &rx, counts, &mut progress);
             // Dropping the receiver stops the workers after their block.
             drop(rx);
+            first_error
         });
-        let (ran, n_failed) = (finished.into_inner(), failed.into_inner());
+        let (ran, n_failed) = (counts.finished.into_inner(), counts.failed.into_inner());
         progress.set(ran, n_failed);
         self.secs += t_run.elapsed().as_secs_f64();
         release_free_memory();
@@ -725,6 +768,43 @@ impl Runs<'_> {
         match first_error {
             Some(e) => Err(e),
             None => Ok((ran, n_failed)),
+        }
+    }
+
+    /// Writes each block's results from `rx` to its chunk file as they
+    /// come, showing the progress meanwhile, until the workers are done or
+    /// a chunk cannot be written (that error is returned).
+    fn write_chunks(
+        &mut self,
+        blocks: &[Block],
+        rx: &mpsc::Receiver<BlockResults>,
+        counts: &Counts,
+        progress: &mut Reporter,
+    ) -> Option<RunError> {
+        let mut block = 0;
+        loop {
+            let got = rx.recv_timeout(Duration::from_millis(100));
+            progress.set(
+                counts.finished.load(Ordering::Relaxed),
+                counts.failed.load(Ordering::Relaxed),
+            );
+            let results = match got {
+                Ok(r) => r,
+                Err(mpsc::RecvTimeoutError::Timeout) => continue,
+                Err(mpsc::RecvTimeoutError::Disconnected) => return None,
+            };
+            let first = blocks[block].first;
+            block += 1;
+            let path = self.dir.join(format!("part-{first:010}.parquet"));
+            self.written += 1;
+            let opts = WriteOptions {
+                fail_after_bytes: (self.cfg.fail_chunk == Some(self.written))
+                    .then_some(FAULT_AFTER_BYTES),
+                ..WriteOptions::CHECKED
+            };
+            if let Err(e) = runs_table(self.study, results).write_parquet_with(&path, opts) {
+                return Some(e.into());
+            }
         }
     }
 }
