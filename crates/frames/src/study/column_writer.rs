@@ -7,18 +7,27 @@ use crate::{FrameError, WriteOptions, with_tmp};
 use polars::prelude::*;
 use std::path::Path;
 
-/// Rows per row group of the tables written a column at a time
-/// ([`write_columns`], [`write_merged`]): fixed, so that a file's bytes
-/// depend on its rows only. The size trades what one row group costs while
-/// it is assembled and encoded against what polars' writer keeps of every
-/// row group until it writes the footer (about 3 KB per column chunk, 63
-/// bytes a run for the 85-column runs table at this size). Measured on the
-/// merge and analysis of tz1-variations (zone pairs, -j 2, `/usr/bin/time
-/// -v` of a resume): at 32,768 rows a group cost about 3 KB a row while
-/// its text columns were written (51 MB at 10,000 runs, 128 MB for a whole
-/// 100,000-run study); at 4,096 rows 40.0 MB at 10,000 runs and 48.0 MB at
-/// 100,000, the rest of that growth the footer.
+/// The fewest rows per row group of the tables written a column at a time
+/// ([`write_columns`], [`write_merged`]); a long table gets larger groups
+/// ([`rows_per_group`]). What one row group costs while its columns are
+/// assembled and encoded grows with its rows; what polars' writer keeps of
+/// every row group until it writes the footer (its column chunks' and
+/// pages' metadata, about 2 KB a column chunk, copied once more as the
+/// footer is written) grows with the number of groups.
 pub const MERGE_GROUP_ROWS: usize = 4096;
+
+/// Rows per row group of a table of `n_rows` rows written with at least
+/// `min_rows` a group: `min_rows` times the integer square root of
+/// `n_rows / min_rows` (at least once), so that both the rows of a group
+/// and the number of groups grow as the square root of the rows, and with
+/// them both what a group costs while it is written and the footer polars
+/// holds. A function of the row count only, so the same rows give the same
+/// bytes (a sharded merge, a resume, any thread count).
+pub fn rows_per_group(n_rows: u64, min_rows: usize) -> usize {
+    let min_rows = min_rows.max(1);
+    let k = (n_rows / min_rows as u64).isqrt().max(1);
+    min_rows.saturating_mul(k as usize)
+}
 
 /// Produces column `c` of rows `rows` of a table written by
 /// [`write_columns`].
@@ -53,11 +62,12 @@ impl RawSource for FromValues {
 }
 
 /// Writes a table of `n_rows` rows with the named, typed `columns` to
-/// `path`, atomically (with `opts`), in row groups of `group_rows` rows
-/// (the last may be shorter), asking `source` for one column of one row
-/// group at a time: memory holds that column and its encoded pages, never
-/// a row group, so a table of any length is written in the same memory.
-/// The bytes depend on the values only.
+/// `path`, atomically (with `opts`), in row groups of
+/// [`rows_per_group`]`(n_rows, group_rows)` rows (the last may be
+/// shorter), asking `source` for one column of one row group at a time:
+/// memory holds that column and its encoded pages, never a row group, and
+/// polars' metadata of the groups written, so it grows as the square root
+/// of the rows. The bytes depend on the values only.
 pub fn write_columns(
     path: &Path,
     columns: &[(String, Kind)],
@@ -96,11 +106,9 @@ pub(super) fn write_raw(
     source: std::sync::Arc<dyn RawSource>,
     opts: WriteOptions,
 ) -> Result<(), FrameError> {
-    let group_rows = group_rows.max(1) as u64;
+    let group_rows = rows_per_group(n_rows, group_rows) as u64;
     with_tmp(path, opts, |file| {
-        let mut writer = ParquetWriter::new(file)
-            .with_compression(ParquetCompression::Zstd(None))
-            .batched(schema)?;
+        let mut writer = writer(file).batched(schema)?;
         if n_rows == 0 {
             writer.write_batch(&DataFrame::empty_with_schema(schema))?;
         }
@@ -123,6 +131,16 @@ pub(super) fn write_raw(
         writer.finish()?;
         Ok(())
     })
+}
+
+/// A Parquet writer as the tables written a column at a time use it:
+/// zstd, and no statistics (nothing reads them, and they are a part of
+/// the metadata the writer holds for every column chunk and page until
+/// the footer).
+fn writer<W: std::io::Write>(w: W) -> ParquetWriter<W> {
+    ParquetWriter::new(w)
+        .with_compression(ParquetCompression::Zstd(None))
+        .with_statistics(StatisticsOptions::empty())
 }
 
 /// The columns of one row group, each produced and encoded when the writer
@@ -150,9 +168,7 @@ impl GroupColumns {
         let df = DataFrame::new(h, vec![col.with_name(name.as_str().into())])?;
         // A writer for this one column, with the options of the file's, to
         // encode and compress its pages; they are written into the file.
-        let one = ParquetWriter::new(std::io::sink())
-            .with_compression(ParquetCompression::Zstd(None))
-            .batched(df.schema())?;
+        let one = writer(std::io::sink()).batched(df.schema())?;
         let mut groups = one.encode_and_compress(&df);
         let mut columns = groups
             .next()
@@ -172,5 +188,33 @@ impl Iterator for GroupColumns {
         let c = self.next;
         self.next += 1;
         Some(self.encode(c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn groups_grow_as_the_square_root_of_the_rows() {
+        assert_eq!(rows_per_group(0, 4096), 4096);
+        assert_eq!(rows_per_group(1000, 4096), 4096);
+        assert_eq!(rows_per_group(16_383, 4096), 4096);
+        assert_eq!(rows_per_group(16_384, 4096), 8192);
+        assert_eq!(rows_per_group(100_000, 4096), 4 * 4096);
+        assert_eq!(rows_per_group(1_000_000, 4096), 15 * 4096);
+        assert_eq!(rows_per_group(10, 0), 3);
+        // Rows a group and groups grow alike: within a factor of two of
+        // the square root of rows times the fewest rows a group.
+        for n in [50_000u64, 100_000, 1_000_000, 10_000_000] {
+            let g = rows_per_group(n, 4096) as f64;
+            let groups = (n as f64 / g).ceil();
+            let root = (n as f64 * 4096.0).sqrt();
+            assert!(g <= root && 2.0 * g > root, "n {n}: {g} rows a group");
+            assert!(
+                groups * 4096.0 >= root / 2.0 && groups * 4096.0 <= 2.0 * root,
+                "n {n}: {groups} groups"
+            );
+        }
     }
 }

@@ -79,7 +79,7 @@ pub struct Merge<'a> {
     pub ids: std::ops::Range<u64>,
     /// The columns written when there are no parts.
     pub empty: &'a Table,
-    /// Rows per row group.
+    /// The fewest rows per row group ([`super::rows_per_group`]).
     pub group_rows: usize,
     /// Sees the columns it wants as they are written.
     pub tap: Option<std::sync::Arc<dyn ColumnTap>>,
@@ -96,9 +96,9 @@ pub struct Merge<'a> {
 /// ([`FrameError::SampleOutside`]). With no parts, `m.empty`'s columns are
 /// written. Returns the number of rows.
 ///
-/// Memory does not grow with the number of rows ([`write_columns`]): each
-/// column of a row group of `m.group_rows` ids is read from the parts that
-/// hold some of them, one part at a time. The same rows give the same
+/// Memory grows as the square root of the rows ([`write_columns`]): each
+/// column of a row group of [`super::rows_per_group`] ids is read from the
+/// parts that hold some of them, one part at a time. The same rows give the same
 /// bytes however they were split into parts.
 pub fn write_merged(m: Merge<'_>, path: &Path) -> Result<usize, FrameError> {
     let ids = m.ids.clone();
@@ -472,6 +472,32 @@ mod tests {
         }
         let back = Table::read_parquet(&dir.join("mixed.parquet")).unwrap();
         assert_eq!(back, rows(0, n));
+        // At least 60 rows a group: 1000 rows are 4 groups of 240 and one
+        // of 40 (rows_per_group), the same bytes from any parts, the same
+        // rows as in groups of 300.
+        let (r, sixty) = merge("sixty.parquet", &whole, 60);
+        assert_eq!(r.unwrap(), n as usize);
+        for (name, parts) in [
+            ("sixty-blocks.parquet", &blocks[..]),
+            ("sixty-mixed.parquet", &interleaved[..]),
+        ] {
+            let (r, bytes) = merge(name, parts, 60);
+            assert_eq!(r.unwrap(), n as usize);
+            assert_eq!(bytes, sixty, "{name}: same rows, other parts: same file");
+        }
+        let f = File::open(dir.join("sixty.parquet")).unwrap();
+        let groups: Vec<usize> = ParquetReader::new(f)
+            .get_metadata()
+            .unwrap()
+            .row_groups
+            .iter()
+            .map(|g| g.num_rows())
+            .collect();
+        assert_eq!(groups, [240, 240, 240, 240, 40]);
+        assert_eq!(
+            Table::read_parquet(&dir.join("sixty.parquet")).unwrap(),
+            rows(0, n)
+        );
         // A missing id or one outside the range: refused, nothing written.
         let gap = [blocks[0].clone(), blocks[2].clone()];
         let (r, bytes) = merge("gap.parquet", &gap, 300);

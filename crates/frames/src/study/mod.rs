@@ -22,7 +22,7 @@ mod schema;
 mod table;
 
 pub use crate::metrics::{CONTOUR_TIMES, MetricColumns, metric_columns};
-pub use column_writer::{ColumnSource, MERGE_GROUP_ROWS, write_columns};
+pub use column_writer::{ColumnSource, MERGE_GROUP_ROWS, rows_per_group, write_columns};
 pub use csv::CsvAppender;
 pub use merge::{ColumnTap, Merge, RowCheck, write_merged};
 pub use schema::{Kind, RANKING_COLUMNS, SENSITIVITY_COLUMNS};
