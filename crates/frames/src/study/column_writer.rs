@@ -8,7 +8,7 @@ use polars::prelude::*;
 use std::path::Path;
 
 /// The fewest rows per row group of the tables written a column at a time
-/// ([`write_columns`], [`write_merged`]); a long table gets larger groups
+/// ([`write_columns`], [`write_merged`](super::write_merged)); a long table gets larger groups
 /// ([`rows_per_group`]). What one row group costs while its columns are
 /// assembled and encoded grows with its rows; what polars' writer keeps of
 /// every row group until it writes the footer (its column chunks' and

@@ -96,7 +96,7 @@ pub struct Merge<'a> {
 /// ([`FrameError::SampleOutside`]). With no parts, `m.empty`'s columns are
 /// written. Returns the number of rows.
 ///
-/// Memory grows as the square root of the rows ([`write_columns`]): each
+/// Memory grows as the square root of the rows ([`write_columns`](super::write_columns)): each
 /// column of a row group of [`super::rows_per_group`] ids is read from the
 /// parts that hold some of them, one part at a time. The same rows give the same
 /// bytes however they were split into parts.

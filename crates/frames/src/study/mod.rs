@@ -4,7 +4,7 @@
 //!
 //! A [`Table`] is a list of named, typed, nullable columns kept as plain
 //! vectors, so a study can append rows, reorder them by sample id and
-//! convert to and from a polars [`DataFrame`] without depending on polars'
+//! convert to and from a polars [`DataFrame`](polars::prelude::DataFrame) without depending on polars'
 //! own row operations. A frame built from a table is always one chunk, so
 //! the same rows give the same Parquet bytes.
 //!
