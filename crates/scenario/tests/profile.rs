@@ -439,7 +439,12 @@ fn a_fine_spacing_commits_no_single_station_spike() {
         peak[k - 1],
         peak[k + 1]
     );
-    for z in out.metrics.zones.iter().filter(|z| z.depth_reached) {
-        panic!("{} reached its depth at 0.2 mm", z.zone);
-    }
+    let deep: Vec<&str> = out
+        .metrics
+        .zones
+        .iter()
+        .filter(|z| z.depth_reached)
+        .map(|z| z.zone.as_str())
+        .collect();
+    assert!(deep.is_empty(), "{deep:?} reached their depths at 0.2 mm");
 }

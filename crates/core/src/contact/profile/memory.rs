@@ -49,7 +49,7 @@ pub struct ProfileMemory {
     /// How many steps have been committed: the evaluations of one step
     /// (its stages, and any search inside it) carry its number, so that a
     /// station's largest crush seen within the step can be told from an
-    /// earlier step's ([`super::Scratch`]).
+    /// earlier step's (the crush-profile scratch's `seen`).
     pub step: u64,
 }
 
