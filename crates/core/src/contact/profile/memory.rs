@@ -75,6 +75,7 @@ impl ProfileMemory {
         self.hints.copy_from_slice(&other.hints);
         self.envelope_only = other.envelope_only;
         self.rest_b.copy_from_slice(&other.rest_b);
+        self.step = other.step;
     }
 }
 
